@@ -1,0 +1,203 @@
+//! Running a scene from the command line.
+
+use crate::output::{McapOutputPlugin, RunMetadata, close_output};
+use crate::scene::{self, Scene};
+use crate::simulation::Simulation;
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// Arguments of a run.
+#[derive(Args, Debug, Clone)]
+pub struct RunArgs {
+    /// The scene file (RON), e.g. scenes/case1.ron.
+    #[arg(required = true)]
+    pub scene: Option<PathBuf>,
+    /// Output MCAP file [default: out/<scene file stem>.mcap].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Simulated duration [s]; overrides the scene's end_time.
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Worker threads [default: all cores].
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Override a scene field by its path, e.g. --set fluid.spacing=0.02,
+    /// --set scheme.time_step=1e-4, --set fluid.body.depth=0.5, --set tank.length=2.0,
+    /// --set motion.amplitude=0.002, --set motion.frequency=3.0, --set motion.phase=0.0,
+    /// --set probes[0].x=-0.8. Values are RON. Repeatable; applied in order.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
+    /// Do not show the progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Loads a scene with its overrides and `--duration`, printing warnings; the error line on
+/// failure.
+pub fn load_scene(
+    path: &Path,
+    set: &[String],
+    duration: Option<f64>,
+) -> Result<(Scene, String), String> {
+    let loaded = scene::load(path, set).map_err(|e| e.to_string())?;
+    for w in &loaded.warnings {
+        eprintln!("{}: {w}", path.display());
+    }
+    let mut scene = loaded.scene;
+    if let Some(d) = duration {
+        if !(d.is_finite() && d >= 0.0) {
+            return Err(format!("--duration {d}: must be zero or positive"));
+        }
+        scene.end_time = d;
+    }
+    Ok((scene, loaded.text))
+}
+
+/// Sets the size of the one rayon pool.
+pub fn configure_threads(threads: Option<usize>) -> Result<usize, String> {
+    if let Some(n) = threads {
+        if n == 0 {
+            return Err("--threads 0: must be at least 1".into());
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .map_err(|e| format!("--threads {n}: {e}"))?;
+    }
+    Ok(rayon::current_num_threads())
+}
+
+/// Runs a scene; returns the exit code.
+pub fn run(args: &RunArgs) -> i32 {
+    let scene_path = args.scene.clone().expect("clap requires the scene");
+    let threads = match configure_threads(args.threads) {
+        Ok(n) => n,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return 2;
+        }
+    };
+    let (scene, text) = match load_scene(&scene_path, &args.set, args.duration) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return 2;
+        }
+    };
+    let out_path = args.out.clone().unwrap_or_else(|| {
+        let stem = scene_path
+            .file_stem()
+            .map_or_else(|| "run".into(), |s| s.to_string_lossy().into_owned());
+        PathBuf::from("out").join(format!("{stem}.mcap"))
+    });
+    let mut sim = Simulation::from_scene(&scene);
+    let metadata = run_metadata(&scene_path, &text, &scene, &sim, threads);
+    match McapOutputPlugin::create(&out_path, metadata) {
+        Ok(plugin) => {
+            sim.add_plugin(plugin);
+        }
+        Err(e) => {
+            eprintln!(
+                "error: {}: cannot create the output file: {e}",
+                out_path.display()
+            );
+            return 2;
+        }
+    }
+    let steps = scene.step_count();
+    eprintln!(
+        "{}: {} particles, h = {:.4} m, Δt = {:e} s, {} steps to t = {} s; systems: {}",
+        scene_path.display(),
+        sim.particle_count(),
+        scene.smoothing_length(),
+        scene.scheme.time_step,
+        steps,
+        scene.end_time,
+        sim.plugins().join(", ")
+    );
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        let bar = ProgressBar::new(steps);
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{bar:30} t = {msg} [{elapsed_precise} elapsed, ETA {eta_precise}] {per_sec}",
+            )
+            .expect("valid template"),
+        );
+        bar.enable_steady_tick(Duration::from_millis(250));
+        bar
+    };
+    let start = Instant::now();
+    let mut result = sim.initialise();
+    let mut done = 0;
+    while result.is_ok() && done < steps {
+        result = sim.step();
+        done += 1;
+        if done % 64 == 0 || done == steps {
+            bar.set_position(done);
+            bar.set_message(format!("{:.3} s", sim.clock().time));
+        }
+    }
+    bar.finish_and_clear();
+    let wall = start.elapsed().as_secs_f64();
+    let closed = close_output(&mut sim.world);
+    let particles = sim.particle_count() as f64;
+    println!(
+        "{} steps in {:.1} s ({:.0} steps/s, {:.3e} particle-steps/s), t = {:.4} s; output {}",
+        sim.clock().step,
+        wall,
+        sim.clock().step as f64 / wall.max(1e-9),
+        sim.clock().step as f64 * particles / wall.max(1e-9),
+        sim.clock().time,
+        out_path.display()
+    );
+    if let Err(e) = closed {
+        eprintln!(
+            "error: {}: closing the output file: {e}",
+            out_path.display()
+        );
+        return 1;
+    }
+    match result {
+        Ok(()) => 0,
+        Err(d) => {
+            eprintln!("error: the run failed at {d}");
+            1
+        }
+    }
+}
+
+fn run_metadata(
+    path: &Path,
+    text: &str,
+    scene: &Scene,
+    sim: &Simulation,
+    threads: usize,
+) -> RunMetadata {
+    let mut m = RunMetadata::new();
+    m.insert(
+        "program".into(),
+        format!("slosh-ecs {}", env!("CARGO_PKG_VERSION")),
+    );
+    m.insert("scene_path".into(), path.display().to_string());
+    m.insert("scene".into(), text.to_string());
+    m.insert("plugins".into(), sim.plugins().join(", "));
+    m.insert("threads".into(), threads.to_string());
+    m.insert("particles".into(), sim.particle_count().to_string());
+    m.insert(
+        "smoothing_length".into(),
+        scene.smoothing_length().to_string(),
+    );
+    m.insert("time_step".into(), scene.scheme.time_step.to_string());
+    m.insert(
+        "start_time_unix_s".into(),
+        std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_secs())
+            .to_string(),
+    );
+    m
+}

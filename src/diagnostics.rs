@@ -1,0 +1,114 @@
+//! Failure detection: every step, within that step, the state is checked for non-finite
+//! values, particles outside the tank, density deviations beyond the scene's bound and
+//! particles that moved farther than the neighbour grid allows. A failure stops the run with
+//! a [`Diagnosis`]: where, what, and the likely cause.
+
+use crate::clock::SimClock;
+use crate::fluid::Fluid;
+use crate::math::Real;
+use crate::neighbours::NeighbourGrid;
+use crate::particles::ParticleStore;
+use crate::simulation::SceneResource;
+use crate::tank::Tank;
+use bevy_ecs::prelude::*;
+use std::fmt;
+
+/// Why and where a run failed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Diagnosis {
+    /// Steps completed when the failure was found.
+    pub step: u64,
+    /// Simulated time [s].
+    pub time: Real,
+    /// The particle id, where one particle is to blame.
+    pub particle: Option<u32>,
+    /// The failing quantity and its value.
+    pub what: String,
+    /// The likely cause.
+    pub cause: String,
+}
+
+impl fmt::Display for Diagnosis {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "step {} (t = {:.6} s): ", self.step, self.time)?;
+        if let Some(p) = self.particle {
+            write!(f, "particle {p}: ")?;
+        }
+        write!(f, "{}; likely cause: {}", self.what, self.cause)
+    }
+}
+
+/// Whether the run has been initialised, and its failure if it failed.
+#[derive(Resource, Clone, Debug, Default)]
+pub struct RunStatus {
+    /// The initialisation pass has run.
+    pub initialised: bool,
+    /// The first failure detected.
+    pub failure: Option<Diagnosis>,
+}
+
+/// Checks the end-of-step state in the store.
+pub fn check_state(
+    store: Res<ParticleStore>,
+    grid: Res<NeighbourGrid>,
+    tank: Res<Tank>,
+    fluid: Res<Fluid>,
+    scene: Res<SceneResource>,
+    clock: Res<SimClock>,
+    mut status: ResMut<RunStatus>,
+) {
+    if status.failure.is_some() {
+        return;
+    }
+    let bound = scene.0.scheme.density_bound;
+    let max_move = 0.5 * grid.skin;
+    let fail = |k: usize, what: String, cause: &str| Diagnosis {
+        step: clock.step,
+        time: clock.time,
+        particle: Some(store.id[k]),
+        what,
+        cause: cause.to_string(),
+    };
+    for k in 0..store.len() {
+        let (p, v, rho) = (store.pos[k], store.vel[k], store.rho[k]);
+        let diagnosis = if !(p.is_finite() && v.is_finite() && rho.is_finite()) {
+            Some(fail(
+                k,
+                format!("non-finite state (position {p}, velocity {v}, density {rho})"),
+                "the scheme became unstable: Δt above the CFL limit, or c₀ too low for the flow speed",
+            ))
+        } else if !tank.contains(p) {
+            Some(fail(
+                k,
+                format!("position ({:.5}, {:.5}) m is outside the tank", p.x, p.y),
+                "a particle crossed a wall: Δt too large for the wall's ghost repulsion, or a pressure blow-up",
+            ))
+        } else if (rho / fluid.rest_density - 1.0).abs() > bound {
+            Some(fail(
+                k,
+                format!(
+                    "density deviation |ρ/ρ₀ − 1| = {:.4} above the bound {bound}",
+                    (rho / fluid.rest_density - 1.0).abs()
+                ),
+                "c₀ too low for this flow speed (too compressible), or a pressure blow-up",
+            ))
+        } else if grid.binned_pos.len() == store.len()
+            && (p - grid.binned_pos[k]).length() > max_move
+        {
+            Some(fail(
+                k,
+                format!(
+                    "moved {:.3e} m in one step, more than half the neighbour-grid skin ({max_move:.3e} m)",
+                    (p - grid.binned_pos[k]).length()
+                ),
+                "Δt above the CFL limit for this speed",
+            ))
+        } else {
+            None
+        };
+        if diagnosis.is_some() {
+            status.failure = diagnosis;
+            return;
+        }
+    }
+}

@@ -1,0 +1,59 @@
+//! The fluid's constants and its equation of state.
+
+use crate::kernel::QuinticKernel;
+use crate::math::Real;
+use crate::scene::Scene;
+use bevy_ecs::prelude::*;
+
+/// Material constants and discretisation shared by every system.
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct Fluid {
+    /// Reference density ρ₀ [kg/m³].
+    pub rest_density: Real,
+    /// Reference speed of sound c₀ [m/s].
+    pub sound_speed: Real,
+    /// Tait exponent γ.
+    pub gamma: Real,
+    /// Gravitational acceleration g [m/s²], acting along −z.
+    pub gravity: Real,
+    /// Nominal particle spacing Δx [m].
+    pub spacing: Real,
+    /// The kernel, with h = (h/Δx) · Δx.
+    pub kernel: QuinticKernel,
+}
+
+impl Fluid {
+    /// The constants of a scene.
+    pub fn from_scene(scene: &Scene) -> Self {
+        Self {
+            rest_density: scene.fluid.density,
+            sound_speed: scene.scheme.sound_speed,
+            gamma: scene.scheme.gamma,
+            gravity: scene.scheme.gravity,
+            spacing: scene.fluid.spacing,
+            kernel: QuinticKernel::new(scene.smoothing_length()),
+        }
+    }
+
+    /// B = ρ₀c₀²/γ, the Tait stiffness.
+    pub fn stiffness(&self) -> Real {
+        self.rest_density * self.sound_speed * self.sound_speed / self.gamma
+    }
+
+    /// Tait equation of state, paper Eq. 4: p = (ρ₀c₀²/γ) [(ρ/ρ₀)^γ − 1].
+    #[inline]
+    pub fn pressure(&self, rho: Real) -> Real {
+        self.stiffness() * ((rho / self.rest_density).powf(self.gamma) - 1.0)
+    }
+
+    /// The density at which Eq. 4 gives pressure `p`.
+    pub fn density_at_pressure(&self, p: Real) -> Real {
+        self.rest_density * (1.0 + p / self.stiffness()).powf(1.0 / self.gamma)
+    }
+
+    /// Local speed of sound cᵢ = c₀ (ρᵢ/ρ₀)^((γ−1)/2).
+    #[inline]
+    pub fn local_sound_speed(&self, rho: Real) -> Real {
+        self.sound_speed * (rho / self.rest_density).powf(0.5 * (self.gamma - 1.0))
+    }
+}

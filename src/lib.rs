@@ -1,0 +1,53 @@
+//! slosh-ecs: a data-oriented ECS engine for violent free-surface flow in moving tanks,
+//! solved with weakly compressible SPH (WCSPH) after Özbulut et al., "SPH modelling of
+//! long-term sway-sloshing motion in a rectangular tank".
+//!
+//! The crate has two halves, and the folders show them:
+//!
+//! * `src/` is the **engine**: the data model ([`particles`]), the schedule and its ordered
+//!   system sets ([`schedule`]), the simulation driver and plugin trait ([`simulation`]), the
+//!   cell-sorted neighbour grid ([`neighbours`]), the kernel ([`kernel`]), the tank
+//!   ([`tank`]), scenes in RON ([`scene`]), output to MCAP ([`output`]) and the command line
+//!   ([`cli`]).
+//! * `systems/` holds the **physics and probes**: one file per system (equation of state,
+//!   continuity + momentum, free-surface detection, APD, VXSPH, ...), each a [`Plugin`]
+//!   written against the same public API a user's plugin uses. See [`systems`].
+//!
+//! A user adds a custom system by writing a [`Plugin`] that places systems into the
+//! public sets [`StepSet`] and [`EvalSet`]; see `examples/wall_pressure_probe.rs`.
+
+pub mod cli;
+pub mod clock;
+pub mod diagnostics;
+pub mod fluid;
+pub mod kernel;
+pub mod math;
+pub mod neighbours;
+pub mod output;
+pub mod particles;
+pub mod scene;
+pub mod schedule;
+pub mod simulation;
+pub mod tank;
+
+#[path = "../systems/mod.rs"]
+pub mod systems;
+
+pub use schedule::{EvalSet, Evaluation, StepSet};
+pub use simulation::{Plugin, Simulation};
+
+/// The names most users and plugin authors need.
+pub mod prelude {
+    pub use crate::clock::{SimClock, Stage};
+    pub use crate::kernel::QuinticKernel;
+    pub use crate::math::{Real, Vec2};
+    pub use crate::neighbours::NeighbourGrid;
+    pub use crate::particles::{
+        Density, Mass, ParticleId, ParticleStore, Phase, Position, Pressure, Velocity,
+    };
+    pub use crate::scene::Scene;
+    pub use crate::schedule::{EvalSet, Evaluation, StepSet};
+    pub use crate::simulation::{Plugin, Simulation};
+    pub use crate::tank::{Tank, TankKinematics};
+    pub use bevy_ecs::prelude::*;
+}

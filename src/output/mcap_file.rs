@@ -1,0 +1,332 @@
+//! The MCAP file, written with the official `foxglove` SDK: well-known protobuf schemas for
+//! the particles and the tank frame, explicit JSON schemas for the probes and statistics.
+//!
+//! Topics:
+//! * `/particles` — `foxglove.PointCloud` in frame `tank`: packed little-endian `x`, `y`,
+//!   `vx`, `vy`, `pressure`, `density` (float32) and `phase` (uint8, 0 interior, 1 free surface).
+//! * `/tf` — `foxglove.FrameTransform` `world` → `tank`, translation = tank displacement.
+//! * `/probes/<name>` — JSON `slosh.ElevationProbe`: `elevation` [m above the still level],
+//!   `x`, `surface_particles`, `time`.
+//! * `/stats` — JSON `slosh.RunStats`: see [`RunStats`].
+//!
+//! Log time is simulated time, in nanoseconds from an epoch at t = 0 (a run has no
+//! meaningful wall-clock epoch, and playback then shows simulated seconds directly).
+
+use super::{OutputClock, RunStats, output_due};
+use crate::clock::SimClock;
+use crate::fluid::Fluid;
+use crate::math::Real;
+use crate::particles::{
+    Density, GhostParticles, ParticleId, ParticleStore, Phase, Position, Pressure, Velocity,
+};
+use crate::prelude::{Plugin, Simulation, StepSet};
+use crate::schedule::Step;
+use crate::systems::elevation_probe::ProbeReadings;
+use crate::tank::{Tank, TankKinematics};
+use bevy_ecs::prelude::*;
+use foxglove::messages::packed_element_field::NumericType;
+use foxglove::messages::{
+    FrameTransform, PackedElementField, PointCloud, Pose, Quaternion, Vector3,
+};
+use foxglove::{
+    Channel, ChannelBuilder, Context, McapWriteOptions, McapWriter, McapWriterHandle,
+    PartialMetadata, RawChannel, Schema,
+};
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Key/value facts about the run, stored as the MCAP metadata record `run`.
+pub type RunMetadata = BTreeMap<String, String>;
+
+const PROBE_SCHEMA: &str = r#"{
+  "title": "slosh.ElevationProbe",
+  "type": "object",
+  "properties": {
+    "time": {"type": "number", "description": "simulated time [s]"},
+    "elevation": {"type": "number", "description": "free-surface elevation above the still-water level [m]"},
+    "x": {"type": "number", "description": "probe centre, tank frame [m]"},
+    "surface_particles": {"type": "integer", "description": "free-surface particles averaged"}
+  },
+  "required": ["time", "elevation", "x", "surface_particles"]
+}"#;
+
+const STATS_SCHEMA: &str = r#"{
+  "title": "slosh.RunStats",
+  "type": "object",
+  "properties": {
+    "time": {"type": "number", "description": "simulated time [s]"},
+    "step": {"type": "integer"},
+    "dt": {"type": "number", "description": "time step [s]"},
+    "particles": {"type": "integer", "description": "fluid particle count"},
+    "ghosts": {"type": "integer", "description": "ghost particle count"},
+    "free_surface_particles": {"type": "integer"},
+    "volume": {"type": "number", "description": "sum of m/rho [m^2 per m breadth]"},
+    "settled_level": {"type": "number", "description": "volume / tank width [m]"},
+    "kinetic_energy": {"type": "number", "description": "tank frame [J/m]"},
+    "potential_energy": {"type": "number", "description": "[J/m]"},
+    "max_density_deviation": {"type": "number", "description": "max |rho/rho0 - 1|"}
+  },
+  "required": ["time", "step", "dt", "particles", "volume", "settled_level", "kinetic_energy", "potential_energy", "max_density_deviation"]
+}"#;
+
+/// Logs the run to an MCAP file.
+pub struct McapOutputPlugin {
+    writer: std::sync::Mutex<Option<McapOutput>>,
+}
+
+impl McapOutputPlugin {
+    /// Creates (or truncates) `path` and writes the run metadata. The directory is created
+    /// if missing.
+    pub fn create(path: &Path, metadata: RunMetadata) -> std::io::Result<Self> {
+        let output = McapOutput::create(path, metadata)?;
+        Ok(Self {
+            writer: std::sync::Mutex::new(Some(output)),
+        })
+    }
+}
+
+impl Plugin for McapOutputPlugin {
+    fn build(&self, sim: &mut Simulation) {
+        let output = self
+            .writer
+            .lock()
+            .expect("the output plugin is built once")
+            .take()
+            .expect("the output plugin is built once");
+        let spec = sim
+            .world
+            .resource::<crate::simulation::SceneResource>()
+            .0
+            .output;
+        sim.insert_resource(output);
+        sim.insert_resource(OutputClock {
+            period: 1.0 / spec.rate,
+            frames: 0,
+        });
+        sim.add_systems(Step, write_frame.run_if(output_due).in_set(StepSet::Output));
+    }
+}
+
+/// The open file and its channels.
+#[derive(Resource)]
+pub struct McapOutput {
+    path: PathBuf,
+    handle: Option<McapWriterHandle<BufWriter<File>>>,
+    particles: Channel<PointCloud>,
+    tf: Channel<FrameTransform>,
+    stats: Arc<RawChannel>,
+    probes: Vec<Arc<RawChannel>>,
+    probe_topics_made: bool,
+    context: Arc<Context>,
+    buffer: Vec<u8>,
+}
+
+impl McapOutput {
+    fn create(path: &Path, metadata: RunMetadata) -> std::io::Result<Self> {
+        if let Some(dir) = path.parent()
+            && !dir.as_os_str().is_empty()
+        {
+            std::fs::create_dir_all(dir)?;
+        }
+        let file = BufWriter::new(File::create(path)?);
+        let context = Context::new();
+        let options = McapWriteOptions::new().compression(Some(foxglove::McapCompression::Zstd));
+        let handle = McapWriter::with_options(options)
+            .context(&context)
+            .create(file)
+            .map_err(std::io::Error::other)?;
+        handle
+            .write_metadata("run", metadata)
+            .map_err(std::io::Error::other)?;
+        let particles = ChannelBuilder::new("/particles")
+            .context(&context)
+            .build::<PointCloud>();
+        let tf = ChannelBuilder::new("/tf")
+            .context(&context)
+            .build::<FrameTransform>();
+        let stats = json_channel(&context, "/stats", "slosh.RunStats", STATS_SCHEMA)?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            handle: Some(handle),
+            particles,
+            tf,
+            stats,
+            probes: Vec::new(),
+            probe_topics_made: false,
+            context,
+            buffer: Vec::new(),
+        })
+    }
+
+    /// Finishes the file: last chunk, summary, footer. Idempotent.
+    pub fn close(&mut self) -> std::io::Result<()> {
+        match self.handle.take() {
+            Some(h) => h.close().map(|_| ()).map_err(std::io::Error::other),
+            None => Ok(()),
+        }
+    }
+}
+
+fn json_channel(
+    context: &Arc<Context>,
+    topic: &str,
+    name: &str,
+    schema: &'static str,
+) -> std::io::Result<Arc<RawChannel>> {
+    ChannelBuilder::new(topic)
+        .context(context)
+        .message_encoding("json")
+        .schema(Schema::new(name, "jsonschema", schema.as_bytes()))
+        .build_raw()
+        .map_err(std::io::Error::other)
+}
+
+/// Closes the run's MCAP file, if the simulation has one; a no-op otherwise.
+pub fn close_output(world: &mut World) -> std::io::Result<()> {
+    match world.get_resource_mut::<McapOutput>() {
+        Some(mut out) => out.close(),
+        None => Ok(()),
+    }
+}
+
+fn nanos(t: Real) -> u64 {
+    (t.max(0.0) * 1e9).round() as u64
+}
+
+/// Writes one output frame: particles (every k-th frame), transform, probes and stats.
+#[allow(clippy::too_many_arguments)]
+pub fn write_frame(
+    mut out: ResMut<McapOutput>,
+    mut clock_out: ResMut<OutputClock>,
+    clock: Res<SimClock>,
+    scene: Res<crate::simulation::SceneResource>,
+    store: Res<ParticleStore>,
+    ghosts: Res<GhostParticles>,
+    fluid: Res<Fluid>,
+    tank: Res<Tank>,
+    kinematics: Res<TankKinematics>,
+    probes: Option<Res<ProbeReadings>>,
+    particles: Query<(
+        &ParticleId,
+        &Position,
+        &Velocity,
+        &Pressure,
+        &Density,
+        &Phase,
+    )>,
+) {
+    let out = &mut *out;
+    let t = clock.time;
+    let log_time = nanos(t);
+    let spec = scene.0.output;
+    if clock_out.frames.is_multiple_of(u64::from(spec.particle_every)) {
+        const STRIDE: u32 = 25;
+        out.buffer.clear();
+        for (_, pos, vel, p, rho, phase) in &particles {
+            for v in [pos.0.x, pos.0.y, vel.0.x, vel.0.y, p.0, rho.0] {
+                out.buffer.extend_from_slice(&(v as f32).to_le_bytes());
+            }
+            out.buffer.push(*phase as u8);
+        }
+        let field = |name: &str, offset: u32, ty: NumericType| PackedElementField {
+            name: name.to_string(),
+            offset,
+            r#type: ty as i32,
+        };
+        let cloud = PointCloud {
+            timestamp: Some(foxglove::messages::Timestamp::new(
+                (log_time / 1_000_000_000) as u32,
+                (log_time % 1_000_000_000) as u32,
+            )),
+            frame_id: "tank".to_string(),
+            pose: Some(Pose {
+                position: Some(Vector3::default()),
+                orientation: Some(Quaternion {
+                    x: 0.0,
+                    y: 0.0,
+                    z: 0.0,
+                    w: 1.0,
+                }),
+            }),
+            point_stride: STRIDE,
+            fields: vec![
+                field("x", 0, NumericType::Float32),
+                field("y", 4, NumericType::Float32),
+                field("vx", 8, NumericType::Float32),
+                field("vy", 12, NumericType::Float32),
+                field("pressure", 16, NumericType::Float32),
+                field("density", 20, NumericType::Float32),
+                field("phase", 24, NumericType::Uint8),
+            ],
+            data: out.buffer.clone().into(),
+        };
+        out.particles.log_with_time(&cloud, log_time);
+    }
+    let transform = FrameTransform {
+        timestamp: Some(foxglove::messages::Timestamp::new(
+            (log_time / 1_000_000_000) as u32,
+            (log_time % 1_000_000_000) as u32,
+        )),
+        parent_frame_id: "world".to_string(),
+        child_frame_id: "tank".to_string(),
+        translation: Some(Vector3 {
+            x: kinematics.displacement,
+            y: 0.0,
+            z: 0.0,
+        }),
+        rotation: Some(Quaternion {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            w: 1.0,
+        }),
+    };
+    out.tf.log_with_time(&transform, log_time);
+    if let Some(probes) = probes {
+        if !out.probe_topics_made {
+            for spec in &probes.probes {
+                let topic = format!("/probes/{}", spec.name);
+                match json_channel(&out.context, &topic, "slosh.ElevationProbe", PROBE_SCHEMA) {
+                    Ok(ch) => out.probes.push(ch),
+                    Err(e) => eprintln!("warning: cannot create {topic}: {e}"),
+                }
+            }
+            out.probe_topics_made = true;
+        }
+        for ((channel, spec), reading) in
+            out.probes.iter().zip(&probes.probes).zip(&probes.readings)
+        {
+            let msg = serde_json::json!({
+                "time": t,
+                "elevation": reading.elevation,
+                "x": spec.x,
+                "surface_particles": reading.surface_particles,
+            });
+            channel.log_with_meta(
+                msg.to_string().as_bytes(),
+                PartialMetadata {
+                    log_time: Some(log_time),
+                },
+            );
+        }
+    }
+    let stats = RunStats::measure(&store, ghosts.len(), &fluid, &tank, t, clock.step, clock.dt);
+    if let Ok(json) = serde_json::to_vec(&stats) {
+        out.stats.log_with_meta(
+            &json,
+            PartialMetadata {
+                log_time: Some(log_time),
+            },
+        );
+    }
+    clock_out.frames += 1;
+    if clock_out.frames.is_multiple_of(u64::from(spec.flush_every))
+        && let Some(h) = &out.handle
+        && let Err(e) = h.flush()
+    {
+        eprintln!("warning: flushing {}: {e}", out.path.display());
+    }
+}

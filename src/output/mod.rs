@@ -1,0 +1,35 @@
+//! Output: run statistics and the MCAP file.
+//!
+//! Output happens at a fixed rate in simulated time (the scene's `output.rate`), independent
+//! of Δt: after the first step that reaches each output time, and once at t = 0.
+
+mod mcap_file;
+mod stats;
+
+pub use mcap_file::{McapOutputPlugin, RunMetadata, close_output};
+pub use stats::RunStats;
+
+use crate::clock::SimClock;
+use crate::math::Real;
+use bevy_ecs::prelude::*;
+
+/// When the next output is due.
+#[derive(Resource, Clone, Debug)]
+pub struct OutputClock {
+    /// Output period [s].
+    pub period: Real,
+    /// Outputs written so far.
+    pub frames: u64,
+}
+
+impl OutputClock {
+    /// Time of the next output [s].
+    pub fn next_time(&self) -> Real {
+        self.frames as Real * self.period
+    }
+}
+
+/// Run condition: an output is due at the clock's time (within half a step).
+pub fn output_due(clock: Res<SimClock>, out: Res<OutputClock>) -> bool {
+    clock.time >= out.next_time() - 0.5 * clock.dt
+}

@@ -1,0 +1,21 @@
+//! The particle data model.
+//!
+//! Every fluid particle is an entity with [`Position`], [`Velocity`], [`Density`],
+//! [`Pressure`], [`Mass`], [`Phase`] and a permanent [`ParticleId`]. The phase is a component
+//! *value*, so a particle reaching the free surface never moves between archetypes.
+//!
+//! The components hold the state between steps. Within a step the pair loops work on the
+//! [`ParticleStore`], a dense structure of arrays sorted by neighbour-grid cell, and on the
+//! [`GhostParticles`] buffer of wall mirrors; both are filled at the start of each step and
+//! the store is written back to the components at its end (see [`sync`]).
+
+mod components;
+mod ghosts;
+mod spawn;
+mod store;
+pub mod sync;
+
+pub use components::{Density, Mass, ParticleId, Phase, Position, Pressure, Velocity};
+pub use ghosts::GhostParticles;
+pub use spawn::{FluidLattice, spawn_fluid};
+pub use store::{FieldView, ParticleStore};

@@ -1,0 +1,98 @@
+//! The initial particle lattice: fluid at rest with hydrostatic pressure.
+
+use super::{Density, Mass, ParticleId, Phase, Position, Pressure, Velocity};
+use crate::fluid::Fluid;
+use crate::math::{Real, Vec2};
+use crate::scene::{FluidBody, Scene};
+use bevy_ecs::prelude::*;
+
+/// Initial particles: positions, densities and masses.
+#[derive(Clone, Debug, Default)]
+pub struct FluidLattice {
+    /// Particle centres.
+    pub pos: Vec<Vec2>,
+    /// Hydrostatic densities from the Tait equation inverted.
+    pub rho: Vec<Real>,
+    /// Masses ρᵢ · Δx · Δz, so Σ mᵢ/ρᵢ is the fluid area exactly.
+    pub mass: Vec<Real>,
+    /// Hydrostatic pressures.
+    pub pressure: Vec<Real>,
+    /// Horizontal and vertical lattice spacing: the nominal Δx adjusted so that a whole
+    /// number of particles fills the body's width and height exactly (particle centres half a
+    /// spacing from each wall).
+    pub spacing: Vec2,
+}
+
+impl FluidLattice {
+    /// Builds the lattice of a scene. Each particle's hydrostatic pressure is
+    /// p = ρ₀ g (η − z) below the local surface η, and its density the Tait equation's
+    /// inverse ρ = ρ₀ (1 + γp/(ρ₀c₀²))^(1/γ).
+    pub fn from_scene(scene: &Scene) -> Self {
+        let dx = scene.fluid.spacing;
+        let l = scene.tank.length;
+        let rho0 = scene.fluid.density;
+        let (width, base_height) = match scene.fluid.body {
+            FluidBody::Layer { depth, .. } => (l, depth),
+            FluidBody::Column { width, height } => (width, height),
+        };
+        let nx = ((width / dx).round() as usize).max(1);
+        let nz = ((base_height / dx).round() as usize).max(1);
+        let sx = width / nx as Real;
+        let sz = base_height / nz as Real;
+        let left = -0.5 * l;
+        let fluid = Fluid::from_scene(scene);
+        let mut lattice = Self {
+            spacing: Vec2::new(sx, sz),
+            ..Self::default()
+        };
+        for i in 0..nx {
+            let x = left + (i as Real + 0.5) * sx;
+            let surface = match scene.fluid.body {
+                FluidBody::Layer {
+                    depth,
+                    first_mode_amplitude,
+                } => depth + first_mode_amplitude * (std::f64::consts::PI * (x - left) / l).cos(),
+                FluidBody::Column { height, .. } => height,
+            };
+            let rows = (surface / sz).round().max(1.0) as usize;
+            for k in 0..rows {
+                let z = (k as Real + 0.5) * sz;
+                let p = rho0 * fluid.gravity * (surface - z).max(0.0);
+                let rho = fluid.density_at_pressure(p);
+                lattice.pos.push(Vec2::new(x, z));
+                lattice.rho.push(rho);
+                lattice.mass.push(rho * sx * sz);
+                lattice.pressure.push(p);
+            }
+        }
+        lattice
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// True for an empty lattice.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+}
+
+/// Spawns one entity per lattice particle, with ids 0..N in lattice order.
+pub fn spawn_fluid(world: &mut World, lattice: &FluidLattice) {
+    let batch: Vec<_> = (0..lattice.len())
+        .map(|k| {
+            (
+                ParticleId(k as u32),
+                Position(lattice.pos[k]),
+                Velocity(Vec2::ZERO),
+                Density(lattice.rho[k]),
+                Pressure(lattice.pressure[k]),
+                Mass(lattice.mass[k]),
+                Phase::Interior,
+            )
+        })
+        .collect();
+    world.spawn_batch(batch);
+}

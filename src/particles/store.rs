@@ -1,0 +1,123 @@
+//! The cell-sorted working set of one step: a structure of arrays, one slot per particle.
+
+use super::Phase;
+use crate::math::{Real, Vec2};
+use bevy_ecs::prelude::*;
+
+/// Dense, cell-sorted particle arrays. Slot `k` holds the particle with id `id[k]`;
+/// `slot_of_id[id]` is the inverse. Arrays are sized once at spawn and never reallocated.
+#[derive(Resource, Default, Debug)]
+pub struct ParticleStore {
+    /// Particle id of each slot.
+    pub id: Vec<u32>,
+    /// Slot of each particle id.
+    pub slot_of_id: Vec<u32>,
+    /// Position [m], tank frame.
+    pub pos: Vec<Vec2>,
+    /// Velocity relative to the tank [m/s].
+    pub vel: Vec<Vec2>,
+    /// Density [kg/m³].
+    pub rho: Vec<Real>,
+    /// Mass [kg/m].
+    pub mass: Vec<Real>,
+    /// Pressure [Pa].
+    pub pressure: Vec<Real>,
+    /// Local speed of sound cᵢ = c₀ (ρᵢ/ρ₀)^((γ−1)/2) [m/s].
+    pub sound_speed: Vec<Real>,
+    /// Free-surface / interior.
+    pub phase: Vec<Phase>,
+    /// Number of neighbours (fluid and ghost) inside the support, self excluded.
+    pub neighbour_count: Vec<u32>,
+    /// Acceleration Duᵢ/Dt of the running evaluation [m/s²].
+    pub acc: Vec<Vec2>,
+    /// Density rate Dρᵢ/Dt of the running evaluation [kg/m³/s].
+    pub drho: Vec<Real>,
+}
+
+/// Read-only view of the fields a neighbour contributes to a pair sum. Fluid particles and
+/// ghosts both provide one, so a pair loop body is written once for both.
+#[derive(Clone, Copy)]
+pub struct FieldView<'a> {
+    /// Positions.
+    pub pos: &'a [Vec2],
+    /// Velocities.
+    pub vel: &'a [Vec2],
+    /// Densities.
+    pub rho: &'a [Real],
+    /// Masses.
+    pub mass: &'a [Real],
+    /// Pressures.
+    pub pressure: &'a [Real],
+    /// Sound speeds.
+    pub sound_speed: &'a [Real],
+}
+
+impl ParticleStore {
+    /// A store for `n` particles, all fields zero.
+    pub fn with_len(n: usize) -> Self {
+        Self {
+            id: (0..n as u32).collect(),
+            slot_of_id: (0..n as u32).collect(),
+            pos: vec![Vec2::ZERO; n],
+            vel: vec![Vec2::ZERO; n],
+            rho: vec![0.0; n],
+            mass: vec![0.0; n],
+            pressure: vec![0.0; n],
+            sound_speed: vec![0.0; n],
+            phase: vec![Phase::Interior; n],
+            neighbour_count: vec![0; n],
+            acc: vec![Vec2::ZERO; n],
+            drho: vec![0.0; n],
+        }
+    }
+
+    /// Number of fluid particles.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// True when the store holds no particle.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    /// The fields a fluid neighbour contributes.
+    pub fn fields(&self) -> FieldView<'_> {
+        FieldView {
+            pos: &self.pos,
+            vel: &self.vel,
+            rho: &self.rho,
+            mass: &self.mass,
+            pressure: &self.pressure,
+            sound_speed: &self.sound_speed,
+        }
+    }
+
+    /// The neighbour fields, read-only, beside the rate arrays, writable: what a
+    /// continuity/momentum pair loop needs at once.
+    pub fn fields_and_rates(&mut self) -> (FieldView<'_>, &mut [Vec2], &mut [Real]) {
+        let Self {
+            pos,
+            vel,
+            rho,
+            mass,
+            pressure,
+            sound_speed,
+            acc,
+            drho,
+            ..
+        } = self;
+        (
+            FieldView {
+                pos,
+                vel,
+                rho,
+                mass,
+                pressure,
+                sound_speed,
+            },
+            acc,
+            drho,
+        )
+    }
+}

@@ -1,0 +1,413 @@
+//! Physical sanity checks, run before the first step: an impossible scene is an error, a
+//! doubtful one a warning that names the number and why.
+
+use super::{FluidBody, Motion, Scene, SceneError, locate, text::Location};
+use crate::kernel::QuinticKernel;
+use crate::math::Real;
+use std::fmt;
+
+/// How bad a finding is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Severity {
+    /// The scene cannot run.
+    Error,
+    /// The scene runs, but a number is doubtful.
+    Warning,
+}
+
+/// One problem with one field.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Finding {
+    /// Error or warning.
+    pub severity: Severity,
+    /// Field path.
+    pub field: String,
+    /// What is wrong and why.
+    pub message: String,
+}
+
+impl Finding {
+    /// True for an error.
+    pub fn is_error(&self) -> bool {
+        self.severity == Severity::Error
+    }
+
+    /// The finding as a located [`SceneError`]: the field's line and column in `text`, or the
+    /// `--set` override that set it.
+    pub fn to_error(&self, origin: &str, text: &str, overrides: &[String]) -> SceneError {
+        if let Some(arg) = overrides.iter().find(|a| {
+            a.split_once('=')
+                .is_some_and(|(p, _)| p.trim() == self.field)
+        }) {
+            return SceneError::new(format!("--set {arg}"), &self.message).field(&self.field);
+        }
+        let error = SceneError::new(origin, &self.message).field(&self.field);
+        match locate(text, &self.field) {
+            Ok(Location::Value(r)) => error.at_offset(text, r.start),
+            _ => error,
+        }
+    }
+}
+
+impl fmt::Display for Finding {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let kind = match self.severity {
+            Severity::Error => "error",
+            Severity::Warning => "warning",
+        };
+        write!(f, "{kind}: {} (field `{}`)", self.message, self.field)
+    }
+}
+
+/// Neighbour counts on a flat-surfaced square lattice with support `ratio`·3 spacings:
+/// (particles in the top row, particles in the interior), self excluded.
+pub fn lattice_neighbour_counts(smoothing_ratio: Real) -> (u32, u32) {
+    let reach = QuinticKernel::SUPPORT_RATIO * smoothing_ratio;
+    let n = reach.ceil() as i32;
+    let (mut top, mut interior) = (0, 0);
+    for i in -n..=n {
+        for j in -n..=n {
+            let r2 = Real::from(i * i + j * j);
+            if (i, j) != (0, 0) && r2 < reach * reach {
+                interior += 1;
+                if j <= 0 {
+                    top += 1;
+                }
+            }
+        }
+    }
+    (top, interior)
+}
+
+/// All findings for a scene, errors first.
+pub fn check(scene: &Scene) -> Vec<Finding> {
+    let mut out = Vec::new();
+    let mut error = |field: &str, message: String| {
+        out.push(Finding {
+            severity: Severity::Error,
+            field: field.to_string(),
+            message,
+        })
+    };
+    let positive = |v: Real| v.is_finite() && v > 0.0;
+
+    let (l, hgt) = (scene.tank.length, scene.tank.height);
+    if !positive(l) {
+        error("tank.length", format!("must be positive, got {l}"));
+    }
+    if !positive(hgt) {
+        error("tank.height", format!("must be positive, got {hgt}"));
+    }
+    let dx = scene.fluid.spacing;
+    if !positive(dx) {
+        error("fluid.spacing", format!("must be positive, got {dx}"));
+    } else if positive(l) && positive(hgt) && dx > 0.25 * l.min(hgt) {
+        error(
+            "fluid.spacing",
+            format!("{dx} m is more than a quarter of the tank's smaller side"),
+        );
+    }
+    if !positive(scene.fluid.density) {
+        error(
+            "fluid.density",
+            format!("must be positive, got {}", scene.fluid.density),
+        );
+    }
+    match scene.fluid.body {
+        FluidBody::Layer {
+            depth,
+            first_mode_amplitude: a,
+        } => {
+            if !positive(depth) {
+                error("fluid.body.depth", format!("must be positive, got {depth}"));
+            } else if depth + a.abs() > hgt {
+                error(
+                    "fluid.body.depth",
+                    format!(
+                        "the fluid (depth {depth} m + surface amplitude {a} m) does not fit under the roof at {hgt} m"
+                    ),
+                );
+            }
+            if !a.is_finite() || a.abs() >= depth {
+                error(
+                    "fluid.body.first_mode_amplitude",
+                    format!("|{a}| must be below the depth {depth} m"),
+                );
+            }
+        }
+        FluidBody::Column { width, height } => {
+            if !positive(width) || width > l {
+                error(
+                    "fluid.body.width",
+                    format!("must be positive and at most the tank length {l} m, got {width}"),
+                );
+            }
+            if !positive(height) || height > hgt {
+                error(
+                    "fluid.body.height",
+                    format!("must be positive and at most the tank height {hgt} m, got {height}"),
+                );
+            }
+        }
+    }
+
+    let s = &scene.scheme;
+    if !positive(s.smoothing_ratio) || s.smoothing_ratio > 4.0 {
+        error(
+            "scheme.smoothing_ratio",
+            format!("h/Δx must be in (0, 4], got {}", s.smoothing_ratio),
+        );
+    }
+    if !positive(s.sound_speed) {
+        error(
+            "scheme.sound_speed",
+            format!("must be positive, got {}", s.sound_speed),
+        );
+    }
+    if !(s.gamma.is_finite() && s.gamma >= 1.0) {
+        error(
+            "scheme.gamma",
+            format!("must be at least 1, got {}", s.gamma),
+        );
+    }
+    if !(s.gravity.is_finite() && s.gravity >= 0.0) {
+        error(
+            "scheme.gravity",
+            format!("must be zero or positive, got {}", s.gravity),
+        );
+    }
+    if !positive(s.time_step) {
+        error(
+            "scheme.time_step",
+            format!("must be positive, got {}", s.time_step),
+        );
+    }
+    if !positive(s.density_bound) {
+        error(
+            "scheme.density_bound",
+            format!("must be positive, got {}", s.density_bound),
+        );
+    }
+    if let Some(v) = s.viscosity {
+        if !(v.alpha.is_finite() && v.alpha >= 0.0) {
+            error(
+                "scheme.viscosity.alpha",
+                format!("must be zero or positive, got {}", v.alpha),
+            );
+        }
+        if !positive(v.theta) {
+            error(
+                "scheme.viscosity.theta",
+                format!("must be positive, got {}", v.theta),
+            );
+        }
+    }
+    let (top, interior) = lattice_neighbour_counts(s.smoothing_ratio);
+    if let Some(fs) = s.free_surface
+        && (fs.neighbour_threshold == 0 || fs.neighbour_threshold > interior)
+    {
+        error(
+            "scheme.free_surface.neighbour_threshold",
+            format!(
+                "must be in 1..={interior} (a full neighbourhood at h/Δx = {} has {interior}), got {}",
+                s.smoothing_ratio, fs.neighbour_threshold
+            ),
+        );
+    }
+    if let Some(super::DensityCorrection::Shepard { every }) = s.density_correction
+        && every == 0
+    {
+        error(
+            "scheme.density_correction.every",
+            "must be at least 1".to_string(),
+        );
+    }
+    if let Some(v) = s.vxsph
+        && !(0.0..=1.0).contains(&v.epsilon)
+    {
+        error(
+            "scheme.vxsph.epsilon",
+            format!("must be in [0, 1], got {}", v.epsilon),
+        );
+    }
+    if let Some(sh) = s.shifting
+        && !(sh.beta.is_finite() && sh.beta >= 0.0)
+    {
+        error(
+            "scheme.shifting.beta",
+            format!("must be zero or positive, got {}", sh.beta),
+        );
+    }
+    if let Some(Motion::Sway {
+        amplitude,
+        frequency,
+        phase,
+    }) = scene.motion
+    {
+        if !(amplitude.is_finite() && amplitude >= 0.0) {
+            error(
+                "motion.amplitude",
+                format!("must be zero or positive, got {amplitude}"),
+            );
+        }
+        if !(frequency.is_finite() && frequency >= 0.0) {
+            error(
+                "motion.frequency",
+                format!("must be zero or positive, got {frequency}"),
+            );
+        }
+        if !phase.is_finite() {
+            error("motion.phase", format!("must be finite, got {phase}"));
+        }
+    }
+    let mut names = std::collections::HashSet::new();
+    for (k, p) in scene.probes.iter().enumerate() {
+        if p.name.is_empty()
+            || !p
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        {
+            error(
+                &format!("probes[{k}].name"),
+                format!(
+                    "`{}` is not a probe name: use letters, digits, `_` or `-`",
+                    p.name
+                ),
+            );
+        } else if !names.insert(p.name.clone()) {
+            error(
+                &format!("probes[{k}].name"),
+                format!("a probe named `{}` already exists", p.name),
+            );
+        }
+        if !(p.x.is_finite() && p.x > -0.5 * l && p.x < 0.5 * l) {
+            error(
+                &format!("probes[{k}].x"),
+                format!("{} m is outside the tank (walls at ±{} m)", p.x, 0.5 * l),
+            );
+        }
+        if !positive(p.width) {
+            error(
+                &format!("probes[{k}].width"),
+                format!("must be positive, got {}", p.width),
+            );
+        }
+        if !p.surface_offset.is_finite() {
+            error(
+                &format!("probes[{k}].surface_offset"),
+                "must be finite".to_string(),
+            );
+        }
+    }
+    let o = &scene.output;
+    if !positive(o.rate) {
+        error("output.rate", format!("must be positive, got {}", o.rate));
+    } else if positive(s.time_step) && o.rate > 1.0 / s.time_step {
+        error(
+            "output.rate",
+            format!(
+                "{} Hz is above the step rate 1/Δt = {:.1} Hz",
+                o.rate,
+                1.0 / s.time_step
+            ),
+        );
+    }
+    if o.particle_every == 0 {
+        error("output.particle_every", "must be at least 1".to_string());
+    }
+    if o.flush_every == 0 {
+        error("output.flush_every", "must be at least 1".to_string());
+    }
+    if !(scene.end_time.is_finite() && scene.end_time >= 0.0) {
+        error(
+            "end_time",
+            format!("must be zero or positive, got {}", scene.end_time),
+        );
+    }
+    if out.iter().any(Finding::is_error) {
+        return out;
+    }
+    warnings(scene, top, &mut out);
+    out
+}
+
+/// Doubtful but runnable settings.
+fn warnings(scene: &Scene, top_row_count: u32, out: &mut Vec<Finding>) {
+    let mut warn = |field: &str, message: String| {
+        out.push(Finding {
+            severity: Severity::Warning,
+            field: field.to_string(),
+            message,
+        })
+    };
+    let s = &scene.scheme;
+    let h = scene.smoothing_length();
+    let g = s.gravity;
+    let tank_speed = match scene.motion {
+        Some(Motion::Sway {
+            amplitude,
+            frequency,
+            ..
+        }) => amplitude * frequency,
+        None => 0.0,
+    };
+    let fall_height = match scene.fluid.body {
+        FluidBody::Layer { depth, .. } => depth,
+        FluidBody::Column { height, .. } => height,
+    };
+    let expected_speed = (2.0 * g * fall_height).sqrt() + tank_speed;
+    if s.sound_speed < 10.0 * expected_speed {
+        warn(
+            "scheme.sound_speed",
+            format!(
+                "c₀ = {} m/s is below 10 × the expected maximum speed √(2gD) + Aω = {:.2} m/s: density errors may exceed 1 %",
+                s.sound_speed, expected_speed
+            ),
+        );
+    }
+    let cfl = (s.sound_speed + expected_speed) * s.time_step / h;
+    if cfl > 0.5 {
+        warn(
+            "scheme.time_step",
+            format!(
+                "Δt (c₀ + u)/h = {cfl:.2} exceeds 0.5: the predictor-corrector may be unstable"
+            ),
+        );
+    }
+    let accel = g + match scene.motion {
+        Some(Motion::Sway {
+            amplitude,
+            frequency,
+            ..
+        }) => amplitude * frequency * frequency,
+        None => 0.0,
+    };
+    if accel > 0.0 && s.time_step > 0.25 * (h / accel).sqrt() {
+        warn(
+            "scheme.time_step",
+            format!(
+                "Δt = {} s exceeds the force limit 0.25 √(h/|f|) = {:.2e} s",
+                s.time_step,
+                0.25 * (h / accel).sqrt()
+            ),
+        );
+    }
+    if let Some(fs) = s.free_surface
+        && fs.neighbour_threshold <= top_row_count
+    {
+        warn(
+            "scheme.free_surface.neighbour_threshold",
+            format!(
+                "{} does not detect a flat free surface: its particles have {top_row_count} neighbours at h/Δx = {}",
+                fs.neighbour_threshold, s.smoothing_ratio
+            ),
+        );
+    }
+    if !(1.0..=2.0).contains(&s.smoothing_ratio) {
+        warn(
+            "scheme.smoothing_ratio",
+            format!("h/Δx = {} is outside the usual 1.0–2.0", s.smoothing_ratio),
+        );
+    }
+}

@@ -1,0 +1,93 @@
+//! Reading a scene: RON parsing, `--set` overrides, and the sanity checks.
+
+use super::{Finding, Scene, SceneError, check, set_value};
+use std::path::Path;
+
+/// A scene read from its file, with the overrides applied.
+#[derive(Clone, Debug)]
+pub struct LoadedScene {
+    /// The scene.
+    pub scene: Scene,
+    /// The full scene text after the `--set` overrides (logged as run metadata).
+    pub text: String,
+    /// Warnings from the sanity checks: doubtful but runnable settings.
+    pub warnings: Vec<Finding>,
+}
+
+/// Reads `path`, applies each `PATH=VALUE` override in order, parses and checks the scene.
+/// The first problem found is the error: file (or the override), line, column, field.
+pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScene, SceneError> {
+    let origin = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| SceneError::new(&origin, format!("cannot read the scene: {e}")))?;
+    load_str(&text, &origin, overrides)
+}
+
+/// As [`load`], for scene text already in memory; `origin` names it in errors.
+pub fn load_str(text: &str, origin: &str, overrides: &[String]) -> Result<LoadedScene, SceneError> {
+    parse(text, origin)?;
+    let mut text = text.to_string();
+    for arg in overrides {
+        let set_origin = format!("--set {arg}");
+        let (path, value) = arg.split_once('=').ok_or_else(|| {
+            SceneError::new(
+                &set_origin,
+                "expected PATH=VALUE, e.g. --set fluid.spacing=0.02",
+            )
+        })?;
+        let (path, value) = (path.trim(), value.trim());
+        if value.is_empty() {
+            return Err(SceneError::new(&set_origin, "the value is empty").field(path));
+        }
+        let (new_text, _) = set_value(&text, path, value)
+            .map_err(|m| SceneError::new(&set_origin, m).field(path))?;
+        parse(&new_text, &set_origin).map_err(|mut e| {
+            // Positions refer to the overridden text, which the user never saw.
+            e.line = None;
+            e.column = None;
+            e.field.get_or_insert_with(|| path.to_string());
+            e
+        })?;
+        text = new_text;
+    }
+    let scene = parse(&text, origin)?;
+    let findings = check(&scene);
+    if let Some(error) = findings.iter().find(|f| f.is_error()) {
+        return Err(error.to_error(origin, &text, overrides));
+    }
+    Ok(LoadedScene {
+        scene,
+        text,
+        warnings: findings,
+    })
+}
+
+/// Parses scene text; errors carry the position and the field path.
+fn parse(text: &str, origin: &str) -> Result<Scene, SceneError> {
+    let spanned = |e: ron::error::SpannedError| {
+        SceneError::new(origin, e.code.to_string()).at(e.span.start.line, e.span.start.col)
+    };
+    let mut de = ron::Deserializer::from_str(text).map_err(spanned)?;
+    let scene: Scene = match serde_path_to_error::deserialize(&mut de) {
+        Ok(scene) => scene,
+        Err(e) => {
+            let field = e.path().to_string();
+            let located = de.span_error(e.into_inner());
+            return Err(spanned(located).field(clean_path(&field)));
+        }
+    };
+    de.end().map_err(|e| spanned(de.span_error(e)))?;
+    Ok(scene)
+}
+
+/// serde_path_to_error writes `?` for the inside of an `Option` and the variant names of
+/// enums; field paths for users name fields only.
+fn clean_path(path: &str) -> String {
+    if path == "." {
+        return String::new();
+    }
+    path.split('.')
+        .filter(|p| *p != "?" && !p.is_empty())
+        .collect::<Vec<_>>()
+        .join(".")
+}

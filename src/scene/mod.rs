@@ -1,0 +1,303 @@
+//! Scenes: everything a run needs, read from a RON file.
+//!
+//! A scene holds the tank, the fluid body, the tank motion, the numerical scheme, the probes,
+//! the output settings and the end time. The optional blocks decide which systems run (see
+//! `systems/mod.rs`): a scene without `motion` has no tank-motion system, one without
+//! `shifting` no APD, and so on, so a scene models no more than it needs.
+//!
+//! Unknown fields are errors. Every error names the file, line, column and field path; see
+//! [`load`].
+
+mod check;
+mod error;
+mod load;
+mod text;
+
+pub use check::{Finding, check};
+pub use error::SceneError;
+pub use load::{load, load_str};
+pub use text::{locate, set_value};
+
+use crate::math::Real;
+use serde::{Deserialize, Serialize};
+
+/// A complete scene.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Free-text name shown in the output metadata.
+    #[serde(default)]
+    pub name: String,
+    /// Tank geometry.
+    pub tank: TankSpec,
+    /// The fluid and its initial shape.
+    pub fluid: FluidSpec,
+    /// Prescribed tank motion; `None` keeps the tank at rest (no motion system runs).
+    #[serde(default)]
+    pub motion: Option<Motion>,
+    /// The numerical scheme.
+    pub scheme: Scheme,
+    /// Free-surface elevation probes.
+    #[serde(default)]
+    pub probes: Vec<ProbeSpec>,
+    /// Output settings.
+    #[serde(default)]
+    pub output: OutputSpec,
+    /// Simulated end time [s].
+    pub end_time: Real,
+}
+
+/// The closed rectangular tank.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TankSpec {
+    /// Width L between the side walls [m].
+    pub length: Real,
+    /// Height H to the roof [m].
+    pub height: Real,
+}
+
+/// The fluid: its lattice spacing, reference density and initial body.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidSpec {
+    /// Initial particle spacing Δx [m]; h, the particle count and the masses follow it.
+    pub spacing: Real,
+    /// Reference density ρ₀ [kg/m³].
+    #[serde(default = "default_density")]
+    pub density: Real,
+    /// The initial shape of the fluid.
+    pub body: FluidBody,
+}
+
+fn default_density() -> Real {
+    1000.0
+}
+
+/// Initial shape of the fluid, at rest with hydrostatic pressure.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum FluidBody {
+    /// A layer across the whole tank width, of still depth `depth` [m], with an optional
+    /// first-mode initial surface D + a·cos(π s / L), s = distance from the left wall.
+    Layer {
+        /// Still-water depth D [m].
+        depth: Real,
+        /// Amplitude a of the first-mode initial surface [m]; 0 for a flat surface.
+        #[serde(default)]
+        first_mode_amplitude: Real,
+    },
+    /// A rectangular column against the left wall (dam break).
+    Column {
+        /// Base width a [m].
+        width: Real,
+        /// Height [m].
+        height: Real,
+    },
+}
+
+/// Prescribed tank motion.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Motion {
+    /// Horizontal sway x_T(t) = A sin(ωt + φ).
+    Sway {
+        /// Amplitude A [m].
+        amplitude: Real,
+        /// Angular frequency ω [rad/s].
+        frequency: Real,
+        /// Phase φ [rad].
+        #[serde(default)]
+        phase: Real,
+    },
+}
+
+/// The numerical scheme. Optional blocks switch systems on; `None` leaves them out.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scheme {
+    /// h / Δx (paper: 1.33).
+    #[serde(default = "default_smoothing_ratio")]
+    pub smoothing_ratio: Real,
+    /// Reference speed of sound c₀ [m/s] (paper: 40).
+    #[serde(default = "default_sound_speed")]
+    pub sound_speed: Real,
+    /// Tait exponent γ (paper: 7).
+    #[serde(default = "default_gamma")]
+    pub gamma: Real,
+    /// Gravitational acceleration g [m/s²].
+    #[serde(default = "default_gravity")]
+    pub gravity: Real,
+    /// Fixed time step Δt [s] (paper: 1.5e-4).
+    pub time_step: Real,
+    /// Monaghan artificial viscosity (Eqs. 8–9); `None` for none.
+    #[serde(default)]
+    pub viscosity: Option<ArtificialViscosity>,
+    /// Free-surface detection and the zero-pressure condition; `None` for none.
+    #[serde(default)]
+    pub free_surface: Option<FreeSurface>,
+    /// Periodic density re-initialisation; `None` for none.
+    #[serde(default)]
+    pub density_correction: Option<DensityCorrection>,
+    /// VXSPH in the free-surface layer; `None` for none.
+    #[serde(default)]
+    pub vxsph: Option<Vxsph>,
+    /// APD particle shifting in the interior (Eqs. 10–11); `None` for none.
+    #[serde(default)]
+    pub shifting: Option<Shifting>,
+    /// A run stops when max |ρ/ρ₀ − 1| exceeds this bound.
+    #[serde(default = "default_density_bound")]
+    pub density_bound: Real,
+}
+
+fn default_smoothing_ratio() -> Real {
+    1.33
+}
+fn default_sound_speed() -> Real {
+    40.0
+}
+fn default_gamma() -> Real {
+    7.0
+}
+fn default_gravity() -> Real {
+    9.81
+}
+fn default_density_bound() -> Real {
+    0.1
+}
+
+/// Monaghan artificial viscosity Πᵢⱼ (paper Eqs. 8–9).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArtificialViscosity {
+    /// α (paper: 0.06).
+    pub alpha: Real,
+    /// θ in the denominator r² + θh² (paper: 0.05).
+    pub theta: Real,
+}
+
+/// Free-surface detection by neighbour count.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FreeSurface {
+    /// A particle with fewer neighbours (fluid and ghost, self excluded) is on the free
+    /// surface. See `docs/scheme.md` for why the default is 29, not the paper's 25.
+    pub neighbour_threshold: u32,
+}
+
+/// Density re-initialisation.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum DensityCorrection {
+    /// Shepard filter ρᵢ = Σ mⱼWᵢⱼ / Σ (mⱼ/ρⱼ)Wᵢⱼ every `every` steps (Colagrossi & Landrini 2003).
+    Shepard {
+        /// Steps between two filters.
+        every: u32,
+    },
+}
+
+/// Velocity-updated XSPH in the free-surface layer.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Vxsph {
+    /// ε in uᵢ ← uᵢ + ε Σ (mⱼ/ρ̄ᵢⱼ)(uⱼ − uᵢ)Wᵢⱼ (Monaghan 1989; 0.5 by default).
+    pub epsilon: Real,
+}
+
+/// The APD velocity coefficient of Eq. 10.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ApdVelocity {
+    /// The paper's local velocity variance u_c = |Σ(uᵢ − uⱼ)Wᵢⱼ / ΣWᵢⱼ| (Eq. 11).
+    Local,
+    /// The global maximum speed u_max over the fluid (Eq. 10 as first published).
+    Global,
+}
+
+/// Artificial particle displacement (Shadloo et al. 2011) in the interior.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Shifting {
+    /// Which velocity scales the displacement.
+    pub velocity: ApdVelocity,
+    /// β of Eq. 10 (0.01–0.05 with the global speed; the local form needs none, so 1).
+    pub beta: Real,
+}
+
+/// A free-surface elevation probe (paper's definition).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeSpec {
+    /// Name; the probe is logged on `/probes/<name>`.
+    pub name: String,
+    /// Probe centre x [m], tank frame (centre at 0).
+    pub x: Real,
+    /// Window width [m]: free-surface particles with |x − centre| ≤ width/2 are averaged.
+    #[serde(default = "default_probe_width")]
+    pub width: Real,
+    /// The surface lies this many spacings above the mean centre of the surface particles
+    /// (0.5: a particle's area extends half a spacing above its centre; 0: the paper's raw mean).
+    #[serde(default = "default_surface_offset")]
+    pub surface_offset: Real,
+}
+
+fn default_probe_width() -> Real {
+    0.02
+}
+fn default_surface_offset() -> Real {
+    0.5
+}
+
+/// Output settings.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Output rate [Hz] (paper: 11.11), independent of Δt.
+    #[serde(default = "default_rate")]
+    pub rate: Real,
+    /// Write the particles every k-th output (probes and stats keep the full rate).
+    #[serde(default = "default_one")]
+    pub particle_every: u32,
+    /// Finish the MCAP chunk every N outputs, so a killed run loses at most N frames.
+    #[serde(default = "default_flush_every")]
+    pub flush_every: u32,
+}
+
+fn default_rate() -> Real {
+    11.11
+}
+fn default_one() -> u32 {
+    1
+}
+fn default_flush_every() -> u32 {
+    10
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self {
+            rate: default_rate(),
+            particle_every: 1,
+            flush_every: default_flush_every(),
+        }
+    }
+}
+
+impl Scene {
+    /// Smoothing length h = ratio · Δx.
+    pub fn smoothing_length(&self) -> Real {
+        self.scheme.smoothing_ratio * self.fluid.spacing
+    }
+
+    /// The still-water level: fluid area divided by the tank width [m].
+    pub fn still_level(&self) -> Real {
+        match self.fluid.body {
+            FluidBody::Layer { depth, .. } => depth,
+            FluidBody::Column { width, height } => width * height / self.tank.length,
+        }
+    }
+
+    /// Number of whole steps to reach `end_time`.
+    pub fn step_count(&self) -> u64 {
+        (self.end_time / self.scheme.time_step).round().max(0.0) as u64
+    }
+}

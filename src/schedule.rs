@@ -1,0 +1,186 @@
+//! The two schedules and their ordered system sets.
+//!
+//! One call of the [`Step`] schedule advances the simulation by one time step Δt. Its sets
+//! run in this order (each a hook a plugin can add systems to):
+//!
+//! | `StepSet`            | what runs there                                              |
+//! |----------------------|--------------------------------------------------------------|
+//! | `First`              | empty: user hook at the start of a step                      |
+//! | `NeighbourGrid`      | gather the entities into cell-sorted arrays; build ghosts    |
+//! | `PredictorEvaluation`| run the [`Evaluation`] schedule at tⁿ (state n)              |
+//! | `Predict`            | predictor half step                                          |
+//! | `CorrectorEvaluation`| run the [`Evaluation`] schedule at tⁿ + Δt/2                 |
+//! | `Correct`            | corrector: the state at tⁿ⁺¹                                  |
+//! | `Boundary`           | mirror the ghosts onto the new state                         |
+//! | `FreeSurface`        | free-surface detection (phase for the next step)             |
+//! | `DensityCorrection`  | periodic density re-initialisation                           |
+//! | `VelocitySmoothing`  | VXSPH in the free-surface layer                              |
+//! | `Shifting`           | APD particle shifting in the interior                        |
+//! | `WriteBack`          | advance the clock; store → components                        |
+//! | `Diagnostics`        | failure detection                                            |
+//! | `Probes`             | probes read the components                                   |
+//! | `Output`             | statistics and the MCAP file                                 |
+//! | `Last`               | empty: user hook at the end of a step                        |
+//!
+//! The predictor-corrector's two evaluations are explicit: the [`Evaluation`] schedule, with
+//! the sets of [`EvalSet`], runs twice per step, once from `PredictorEvaluation` and once from
+//! `CorrectorEvaluation`; [`SimClock::stage`](crate::clock::SimClock) says which.
+//!
+//! | `EvalSet`        | what runs there                                              |
+//! |------------------|--------------------------------------------------------------|
+//! | `First`          | empty: user hook                                             |
+//! | `TankMotion`     | tank kinematics at the evaluation time                       |
+//! | `EquationOfState`| pressure and sound speed from density                        |
+//! | `Ghosts`         | mirror positions, velocities and state onto the ghosts       |
+//! | `Rates`          | continuity and momentum pair sums                            |
+//! | `Forces`         | body forces (gravity, tank inertia) and user forces          |
+//! | `Last`           | empty: user hook                                             |
+//!
+//! Before the first step the `Step` schedule runs once in *initialisation* mode: only
+//! `NeighbourGrid`, `Boundary`, `FreeSurface`, `WriteBack`, `Diagnostics`, `Probes` and
+//! `Output` run, so that the phases, the probes and the first output frame describe t = 0.
+//!
+//! Both schedules use the single-threaded executor with ambiguity detection set to error:
+//! the order of systems is explicit, and the parallelism lives inside the systems (rayon).
+
+use crate::clock::SimClock;
+use bevy_ecs::prelude::*;
+use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleLabel};
+
+/// The schedule that advances one time step.
+#[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Step;
+
+/// The schedule of one right-hand-side evaluation; runs twice per step.
+#[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Evaluation;
+
+/// The ordered sets of the [`Step`] schedule (see the module docs for the order).
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum StepSet {
+    /// User hook at the start of a step.
+    First,
+    /// Gather into cell order; ghosts.
+    NeighbourGrid,
+    /// First evaluation, at tⁿ.
+    PredictorEvaluation,
+    /// Predictor half step.
+    Predict,
+    /// Second evaluation, at tⁿ + Δt/2.
+    CorrectorEvaluation,
+    /// Corrector.
+    Correct,
+    /// Ghosts onto the new state.
+    Boundary,
+    /// Free-surface detection.
+    FreeSurface,
+    /// Density re-initialisation.
+    DensityCorrection,
+    /// VXSPH in the free-surface layer.
+    VelocitySmoothing,
+    /// APD shifting in the interior.
+    Shifting,
+    /// Clock and store → components.
+    WriteBack,
+    /// Failure detection.
+    Diagnostics,
+    /// Probes.
+    Probes,
+    /// Statistics and MCAP output.
+    Output,
+    /// User hook at the end of a step.
+    Last,
+}
+
+/// The ordered sets of the [`Evaluation`] schedule.
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum EvalSet {
+    /// User hook.
+    First,
+    /// Tank kinematics.
+    TankMotion,
+    /// Equation of state.
+    EquationOfState,
+    /// Ghost particles.
+    Ghosts,
+    /// Continuity and momentum.
+    Rates,
+    /// Body and user forces.
+    Forces,
+    /// User hook.
+    Last,
+}
+
+/// Run condition: true on real steps, false in the initialisation run.
+pub fn stepping(clock: Res<SimClock>) -> bool {
+    !clock.initialising
+}
+
+fn settings() -> ScheduleBuildSettings {
+    ScheduleBuildSettings {
+        ambiguity_detection: LogLevel::Error,
+        ..ScheduleBuildSettings::default()
+    }
+}
+
+/// The empty [`Step`] schedule with its sets ordered.
+pub fn step_schedule() -> Schedule {
+    use StepSet::*;
+    let mut schedule = Schedule::new(Step);
+    schedule.set_build_settings(settings());
+    schedule.configure_sets(
+        (
+            First,
+            NeighbourGrid,
+            PredictorEvaluation,
+            Predict,
+            CorrectorEvaluation,
+            Correct,
+            Boundary,
+            FreeSurface,
+            DensityCorrection,
+            VelocitySmoothing,
+            Shifting,
+            WriteBack,
+            Diagnostics,
+            Probes,
+            Output,
+            Last,
+        )
+            .chain(),
+    );
+    for set in [
+        First,
+        PredictorEvaluation,
+        Predict,
+        CorrectorEvaluation,
+        Correct,
+        DensityCorrection,
+        VelocitySmoothing,
+        Shifting,
+        Last,
+    ] {
+        schedule.configure_sets(set.run_if(stepping));
+    }
+    schedule
+}
+
+/// The empty [`Evaluation`] schedule with its sets ordered.
+pub fn evaluation_schedule() -> Schedule {
+    use EvalSet::*;
+    let mut schedule = Schedule::new(Evaluation);
+    schedule.set_build_settings(settings());
+    schedule.configure_sets(
+        (
+            First,
+            TankMotion,
+            EquationOfState,
+            Ghosts,
+            Rates,
+            Forces,
+            Last,
+        )
+            .chain(),
+    );
+    schedule
+}

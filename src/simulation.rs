@@ -1,0 +1,194 @@
+//! The simulation: a bevy_ecs [`World`] with the [`Step`] and [`Evaluation`] schedules, built
+//! from a scene, and the [`Plugin`] trait through which every system gets in.
+
+use crate::clock::{SimClock, Stage};
+use crate::diagnostics::{self, Diagnosis, RunStatus};
+use crate::fluid::Fluid;
+use crate::neighbours::NeighbourGrid;
+use crate::particles::{FluidLattice, GhostParticles, ParticleStore, spawn_fluid, sync};
+use crate::scene::Scene;
+use crate::schedule::{Evaluation, Step, StepSet, evaluation_schedule, step_schedule, stepping};
+use crate::tank::{Tank, TankKinematics};
+use bevy_ecs::prelude::*;
+use bevy_ecs::schedule::{IntoScheduleConfigs, ScheduleLabel};
+use bevy_ecs::system::ScheduleSystem;
+
+/// A unit of functionality: adds resources and systems to a simulation. Every stock system
+/// (`systems/`) is one, and so is a user's extension.
+pub trait Plugin {
+    /// Adds the plugin's resources and systems.
+    fn build(&self, sim: &mut Simulation);
+
+    /// A short name, listed in the run metadata.
+    fn name(&self) -> &'static str {
+        std::any::type_name::<Self>()
+            .rsplit("::")
+            .next()
+            .unwrap_or("plugin")
+    }
+}
+
+/// The scene a simulation was built from, as a resource for systems that need its settings.
+#[derive(Resource, Clone, Debug)]
+pub struct SceneResource(pub Scene);
+
+/// A simulation: the world, its schedules and the list of plugins built into it.
+pub struct Simulation {
+    /// The ECS world: entities (particles), resources, schedules.
+    pub world: World,
+    plugins: Vec<&'static str>,
+}
+
+impl Simulation {
+    /// The engine core for `scene` (particles, neighbour storage, clock, schedules, write
+    /// back, diagnostics) with no physics: add plugins to it. Most callers want
+    /// [`Simulation::from_scene`].
+    pub fn core(scene: &Scene) -> Self {
+        let mut world = World::new();
+        let fluid = Fluid::from_scene(scene);
+        let tank = Tank {
+            length: scene.tank.length,
+            height: scene.tank.height,
+        };
+        let lattice = FluidLattice::from_scene(scene);
+        world.insert_resource(SceneResource(scene.clone()));
+        world.insert_resource(SimClock::new(scene.scheme.time_step));
+        world.insert_resource(fluid);
+        world.insert_resource(tank);
+        world.insert_resource(TankKinematics::default());
+        world.insert_resource(ParticleStore::with_len(lattice.len()));
+        world.insert_resource(GhostParticles::default());
+        world.insert_resource(NeighbourGrid::new(&tank, fluid.kernel.support()));
+        world.insert_resource(RunStatus::default());
+        spawn_fluid(&mut world, &lattice);
+        world.add_schedule(step_schedule());
+        world.add_schedule(evaluation_schedule());
+        let mut sim = Self {
+            world,
+            plugins: Vec::new(),
+        };
+        sim.add_systems(
+            Step,
+            (
+                run_evaluation::<true>.in_set(StepSet::PredictorEvaluation),
+                run_evaluation::<false>.in_set(StepSet::CorrectorEvaluation),
+                (advance_clock.run_if(stepping), sync::write_back)
+                    .chain()
+                    .in_set(StepSet::WriteBack),
+                diagnostics::check_state.in_set(StepSet::Diagnostics),
+            ),
+        );
+        sim
+    }
+
+    /// The full simulation of a scene: the core plus the stock plugins the scene switches on.
+    pub fn from_scene(scene: &Scene) -> Self {
+        let mut sim = Self::core(scene);
+        for plugin in crate::systems::plugins_for(scene) {
+            sim.add_boxed_plugin(plugin);
+        }
+        sim
+    }
+
+    /// Builds a plugin into the simulation.
+    pub fn add_plugin(&mut self, plugin: impl Plugin) -> &mut Self {
+        self.plugins.push(plugin.name());
+        plugin.build(self);
+        self
+    }
+
+    /// Builds a boxed plugin into the simulation.
+    pub fn add_boxed_plugin(&mut self, plugin: Box<dyn Plugin>) -> &mut Self {
+        self.plugins.push(plugin.name());
+        plugin.build(self);
+        self
+    }
+
+    /// Names of the plugins built in, in order.
+    pub fn plugins(&self) -> &[&'static str] {
+        &self.plugins
+    }
+
+    /// Adds systems to the [`Step`] or [`Evaluation`] schedule; place them in a set with
+    /// `.in_set(StepSet::Probes)` and the like.
+    pub fn add_systems<M>(
+        &mut self,
+        schedule: impl ScheduleLabel,
+        systems: impl IntoScheduleConfigs<ScheduleSystem, M>,
+    ) -> &mut Self {
+        self.world
+            .resource_mut::<Schedules>()
+            .add_systems(schedule, systems);
+        self
+    }
+
+    /// Inserts a resource.
+    pub fn insert_resource<R: Resource>(&mut self, resource: R) -> &mut Self {
+        self.world.insert_resource(resource);
+        self
+    }
+
+    /// The clock.
+    pub fn clock(&self) -> &SimClock {
+        self.world.resource::<SimClock>()
+    }
+
+    /// Number of fluid particles.
+    pub fn particle_count(&self) -> usize {
+        self.world.resource::<ParticleStore>().len()
+    }
+
+    /// Runs the initialisation pass (phases, probes and first output at t = 0) if it has not
+    /// run yet. [`Simulation::step`] calls it on first use.
+    pub fn initialise(&mut self) -> Result<(), Diagnosis> {
+        if self.world.resource::<RunStatus>().initialised {
+            return Ok(());
+        }
+        self.world.resource_mut::<SimClock>().initialising = true;
+        self.world.run_schedule(Step);
+        self.world.resource_mut::<SimClock>().initialising = false;
+        self.world.resource_mut::<RunStatus>().initialised = true;
+        self.status()
+    }
+
+    /// Advances one time step. A failure detected during the step is returned (and stays in
+    /// [`RunStatus`]); the state is then that of the failed step.
+    pub fn step(&mut self) -> Result<(), Diagnosis> {
+        self.initialise()?;
+        self.status()?;
+        self.world.run_schedule(Step);
+        self.status()
+    }
+
+    /// Advances `n` steps, stopping at the first failure.
+    pub fn run_steps(&mut self, n: u64) -> Result<(), Diagnosis> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    fn status(&self) -> Result<(), Diagnosis> {
+        match &self.world.resource::<RunStatus>().failure {
+            Some(d) => Err(d.clone()),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Runs the [`Evaluation`] schedule as the predictor's (`PREDICTOR`) or corrector's.
+fn run_evaluation<const PREDICTOR: bool>(world: &mut World) {
+    world.resource_mut::<SimClock>().stage = if PREDICTOR {
+        Stage::Predictor
+    } else {
+        Stage::Corrector
+    };
+    world.run_schedule(Evaluation);
+}
+
+/// The step is done: time tⁿ⁺¹.
+fn advance_clock(mut clock: ResMut<SimClock>) {
+    clock.time = (clock.step + 1) as f64 * clock.dt;
+    clock.step += 1;
+    clock.stage = Stage::Predictor;
+}

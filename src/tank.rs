@@ -1,0 +1,112 @@
+//! The tank: a closed rectangle (bottom, two side walls, roof) in its own frame, and its
+//! prescribed motion.
+//!
+//! The solver works in the tank frame: walls are fixed at x = ±L/2, z = 0 and z = H, and the
+//! tank's acceleration enters the momentum equation as the inertial body force −ẍ_T (see
+//! `systems/body_force.rs`). [`TankKinematics`] holds the tank's displacement, velocity and
+//! acceleration at the time of the running evaluation; without a motion system it stays zero.
+
+use crate::math::{Real, Vec2};
+use bevy_ecs::prelude::*;
+
+/// Geometry of the closed tank, in the tank frame.
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct Tank {
+    /// Width L between the side walls [m].
+    pub length: Real,
+    /// Height H from bottom to roof [m].
+    pub height: Real,
+}
+
+/// One mirror image across one or two walls (two for the corner images).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Mirror {
+    /// x of the side wall mirrored across, if any.
+    pub across_x: Option<Real>,
+    /// z of the bottom or roof mirrored across, if any.
+    pub across_z: Option<Real>,
+}
+
+impl Mirror {
+    /// Image of a position.
+    #[inline]
+    pub fn position(&self, p: Vec2) -> Vec2 {
+        Vec2::new(
+            self.across_x.map_or(p.x, |w| 2.0 * w - p.x),
+            self.across_z.map_or(p.y, |w| 2.0 * w - p.y),
+        )
+    }
+
+    /// Image of a velocity under the free-slip condition: the component normal to each wall
+    /// mirrored across changes sign, the tangential one is kept.
+    #[inline]
+    pub fn velocity(&self, v: Vec2) -> Vec2 {
+        Vec2::new(
+            if self.across_x.is_some() { -v.x } else { v.x },
+            if self.across_z.is_some() { -v.y } else { v.y },
+        )
+    }
+}
+
+impl Tank {
+    /// x of the left wall.
+    pub fn left(&self) -> Real {
+        -0.5 * self.length
+    }
+
+    /// x of the right wall.
+    pub fn right(&self) -> Real {
+        0.5 * self.length
+    }
+
+    /// True when `p` lies inside the tank walls (boundaries included).
+    pub fn contains(&self, p: Vec2) -> bool {
+        p.x >= self.left() && p.x <= self.right() && p.y >= 0.0 && p.y <= self.height
+    }
+
+    /// Calls `f` with each mirror image a particle at `p` needs: one per wall closer than
+    /// `reach`, and the corner image across both walls where two such walls meet.
+    pub fn for_each_mirror(&self, p: Vec2, reach: Real, mut f: impl FnMut(Mirror)) {
+        let across_x = if p.x - self.left() < reach {
+            Some(self.left())
+        } else if self.right() - p.x < reach {
+            Some(self.right())
+        } else {
+            None
+        };
+        let across_z = if p.y < reach {
+            Some(0.0)
+        } else if self.height - p.y < reach {
+            Some(self.height)
+        } else {
+            None
+        };
+        if across_x.is_some() {
+            f(Mirror {
+                across_x,
+                across_z: None,
+            });
+        }
+        if across_z.is_some() {
+            f(Mirror {
+                across_x: None,
+                across_z,
+            });
+        }
+        if across_x.is_some() && across_z.is_some() {
+            f(Mirror { across_x, across_z });
+        }
+    }
+}
+
+/// Tank displacement, velocity and acceleration (horizontal, inertial frame) at the time of
+/// the running evaluation. Written by a motion system; zero for a tank at rest.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
+pub struct TankKinematics {
+    /// Displacement x_T [m].
+    pub displacement: Real,
+    /// Velocity ẋ_T [m/s].
+    pub velocity: Real,
+    /// Acceleration ẍ_T [m/s²].
+    pub acceleration: Real,
+}

@@ -1,0 +1,26 @@
+//! Body forces per unit mass: gravity and, in the tank frame, the inertial force of the
+//! tank's acceleration: f = (−ẍ_T, −g).
+
+use crate::particles::ParticleStore;
+use crate::prelude::*;
+use crate::schedule::Evaluation;
+use rayon::prelude::*;
+
+/// Adds gravity and the tank-frame inertial force to every particle's acceleration.
+pub struct BodyForcePlugin;
+
+impl Plugin for BodyForcePlugin {
+    fn build(&self, sim: &mut Simulation) {
+        sim.add_systems(Evaluation, body_force.in_set(EvalSet::Forces));
+    }
+}
+
+/// acc += (−ẍ_T, −g).
+pub fn body_force(
+    mut store: ResMut<ParticleStore>,
+    fluid: Res<crate::fluid::Fluid>,
+    tank: Res<TankKinematics>,
+) {
+    let f = Vec2::new(-tank.acceleration, -fluid.gravity);
+    store.acc.par_iter_mut().for_each(|a| *a += f);
+}

@@ -1,0 +1,76 @@
+//! Density re-initialisation by the Shepard filter, every N steps.
+//!
+//! ρᵢ ← Σⱼ mⱼWᵢⱼ / Σⱼ (mⱼ/ρⱼ)Wᵢⱼ, the sums over the neighbours and the particle itself
+//! (Colagrossi & Landrini 2003; the paper's density correction, whose exact form the paper
+//! leaves to Özbulut et al. 2014). The zeroth-order normalisation makes it exact for a
+//! constant density and keeps it consistent next to the free surface, where the support is
+//! truncated. It removes the high-frequency density (and so pressure) noise that
+//! the continuity equation accumulates.
+
+use crate::clock::SimClock;
+use crate::fluid::Fluid;
+use crate::neighbours::NeighbourGrid;
+use crate::particles::{GhostParticles, ParticleStore};
+use crate::prelude::*;
+use crate::schedule::Step;
+use rayon::prelude::*;
+
+/// Shepard density filter.
+pub struct ShepardFilterPlugin {
+    /// Steps between two filters.
+    pub every: u32,
+}
+
+/// Filter period and scratch.
+#[derive(Resource, Debug)]
+pub struct ShepardFilter {
+    /// Steps between two filters.
+    pub every: u32,
+    filtered: Vec<Real>,
+}
+
+impl Plugin for ShepardFilterPlugin {
+    fn build(&self, sim: &mut Simulation) {
+        sim.insert_resource(ShepardFilter {
+            every: self.every,
+            filtered: Vec::new(),
+        });
+        sim.add_systems(Step, shepard_filter.in_set(StepSet::DensityCorrection));
+    }
+}
+
+/// Applies the filter on steps that are multiples of the period.
+pub fn shepard_filter(
+    mut store: ResMut<ParticleStore>,
+    ghosts: Res<GhostParticles>,
+    grid: Res<NeighbourGrid>,
+    fluid: Res<Fluid>,
+    clock: Res<SimClock>,
+    mut filter: ResMut<ShepardFilter>,
+) {
+    if !(clock.step + 1).is_multiple_of(u64::from(filter.every)) {
+        return;
+    }
+    let kernel = fluid.kernel;
+    let w0 = kernel.value(0.0);
+    let filter = &mut *filter;
+    filter.filtered.resize(store.len(), 0.0);
+    let view = store.fields();
+    let ghost_view = ghosts.fields();
+    filter
+        .filtered
+        .par_iter_mut()
+        .enumerate()
+        .with_min_len(64)
+        .for_each(|(i, out)| {
+            let mut num = view.mass[i] * w0;
+            let mut den = view.mass[i] / view.rho[i] * w0;
+            grid.for_each_neighbour(view.pos[i], &view, &ghost_view, |nb, j, _, r| {
+                let w = kernel.value(r);
+                num += nb.mass[j] * w;
+                den += nb.mass[j] / nb.rho[j] * w;
+            });
+            *out = num / den;
+        });
+    store.rho.copy_from_slice(&filter.filtered);
+}

@@ -1,0 +1,98 @@
+//! The stock systems: the physics of the paper's scheme and the probes, one file per system,
+//! each a [`Plugin`](crate::Plugin) built only on the engine's public API, the same API a
+//! user's plugin has.
+//!
+//! | file                     | plugin                     | set(s)                                | on when            |
+//! |--------------------------|----------------------------|---------------------------------------|--------------------|
+//! | `neighbour_grid.rs`      | [`NeighbourGridPlugin`]    | `StepSet::NeighbourGrid`              | always             |
+//! | `free_slip_walls.rs`     | [`FreeSlipWallsPlugin`]    | `NeighbourGrid`, `EvalSet::Ghosts`, `Boundary` | always    |
+//! | `tank_motion.rs`         | [`SwayMotionPlugin`]       | `EvalSet::TankMotion`, `StepSet::Probes` | `motion`        |
+//! | `equation_of_state.rs`   | [`TaitEquationOfStatePlugin`] | `EvalSet::EquationOfState`         | always             |
+//! | `continuity_momentum.rs` | [`ContinuityMomentumPlugin`] | `EvalSet::Rates`                    | always (Π with `viscosity`) |
+//! | `body_force.rs`          | [`BodyForcePlugin`]        | `EvalSet::Forces`                     | always             |
+//! | `predictor_corrector.rs` | [`PredictorCorrectorPlugin`] | `StepSet::Predict`, `Correct`       | always             |
+//! | `free_surface.rs`        | [`FreeSurfacePlugin`]      | `StepSet::FreeSurface`                | `free_surface`     |
+//! | `density_correction.rs`  | [`ShepardFilterPlugin`]    | `StepSet::DensityCorrection`          | `density_correction` |
+//! | `vxsph.rs`               | [`VxsphPlugin`]            | `StepSet::VelocitySmoothing`          | `vxsph`            |
+//! | `apd.rs`                 | [`ApdPlugin`]              | `StepSet::Shifting`                   | `shifting`         |
+//! | `elevation_probe.rs`     | [`ElevationProbePlugin`]   | `StepSet::Probes`                     | `probes` not empty |
+
+pub mod apd;
+pub mod body_force;
+pub mod continuity_momentum;
+pub mod density_correction;
+pub mod elevation_probe;
+pub mod equation_of_state;
+pub mod free_slip_walls;
+pub mod free_surface;
+pub mod neighbour_grid;
+pub mod predictor_corrector;
+pub mod tank_motion;
+pub mod vxsph;
+
+pub use apd::ApdPlugin;
+pub use body_force::BodyForcePlugin;
+pub use continuity_momentum::ContinuityMomentumPlugin;
+pub use density_correction::ShepardFilterPlugin;
+pub use elevation_probe::ElevationProbePlugin;
+pub use equation_of_state::TaitEquationOfStatePlugin;
+pub use free_slip_walls::FreeSlipWallsPlugin;
+pub use free_surface::FreeSurfacePlugin;
+pub use neighbour_grid::NeighbourGridPlugin;
+pub use predictor_corrector::PredictorCorrectorPlugin;
+pub use tank_motion::SwayMotionPlugin;
+pub use vxsph::VxsphPlugin;
+
+use crate::Plugin;
+use crate::scene::{DensityCorrection, Motion, Scene};
+
+/// The stock plugins a scene switches on, in build order.
+pub fn plugins_for(scene: &Scene) -> Vec<Box<dyn Plugin>> {
+    let s = &scene.scheme;
+    let mut plugins: Vec<Box<dyn Plugin>> = vec![
+        Box::new(NeighbourGridPlugin),
+        Box::new(FreeSlipWallsPlugin),
+        Box::new(TaitEquationOfStatePlugin),
+        Box::new(ContinuityMomentumPlugin {
+            viscosity: s.viscosity,
+        }),
+        Box::new(BodyForcePlugin),
+        Box::new(PredictorCorrectorPlugin),
+    ];
+    if let Some(Motion::Sway {
+        amplitude,
+        frequency,
+        phase,
+    }) = scene.motion
+    {
+        plugins.push(Box::new(SwayMotionPlugin {
+            amplitude,
+            frequency,
+            phase,
+        }));
+    }
+    if let Some(fs) = s.free_surface {
+        plugins.push(Box::new(FreeSurfacePlugin {
+            neighbour_threshold: fs.neighbour_threshold,
+        }));
+    }
+    if let Some(DensityCorrection::Shepard { every }) = s.density_correction {
+        plugins.push(Box::new(ShepardFilterPlugin { every }));
+    }
+    if let Some(v) = s.vxsph {
+        plugins.push(Box::new(VxsphPlugin { epsilon: v.epsilon }));
+    }
+    if let Some(sh) = s.shifting {
+        plugins.push(Box::new(ApdPlugin {
+            velocity: sh.velocity,
+            beta: sh.beta,
+        }));
+    }
+    if !scene.probes.is_empty() {
+        plugins.push(Box::new(ElevationProbePlugin {
+            probes: scene.probes.clone(),
+            still_level: scene.still_level(),
+        }));
+    }
+    plugins
+}

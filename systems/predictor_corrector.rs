@@ -1,0 +1,93 @@
+//! Predictor-corrector time integration (Monaghan 1989), two evaluations per step:
+//!
+//! * predict:  φⁿ⁺¹ᐟ² = φⁿ + (Δt/2) Fⁿ for u and ρ, rⁿ⁺¹ᐟ² = rⁿ + (Δt/2) uⁿ;
+//! * correct:  φⁿ⁺¹ᐟ² = φⁿ + (Δt/2) Fⁿ⁺¹ᐟ² with the midpoint rates, rⁿ⁺¹ᐟ² = rⁿ + (Δt/2) uⁿ⁺¹ᐟ²;
+//! * final:    φⁿ⁺¹ = 2φⁿ⁺¹ᐟ² − φⁿ.
+//!
+//! So uⁿ⁺¹ = uⁿ + Δt Fⁿ⁺¹ᐟ², ρⁿ⁺¹ = ρⁿ + Δt Dρⁿ⁺¹ᐟ², rⁿ⁺¹ = rⁿ + Δt uⁿ⁺¹ᐟ²: second order.
+
+use crate::clock::SimClock;
+use crate::particles::ParticleStore;
+use crate::prelude::*;
+use crate::schedule::Step;
+use rayon::prelude::*;
+
+/// The predictor-corrector integrator.
+pub struct PredictorCorrectorPlugin;
+
+impl Plugin for PredictorCorrectorPlugin {
+    fn build(&self, sim: &mut Simulation) {
+        sim.insert_resource(StepStart::default());
+        sim.add_systems(
+            Step,
+            (
+                predict.in_set(StepSet::Predict),
+                correct.in_set(StepSet::Correct),
+            ),
+        );
+    }
+}
+
+/// The state at the start of the step, kept for the corrector.
+#[derive(Resource, Default, Debug)]
+pub struct StepStart {
+    pos: Vec<Vec2>,
+    vel: Vec<Vec2>,
+    rho: Vec<Real>,
+}
+
+/// Saves the step-start state and advances a half step with the rates at tⁿ.
+pub fn predict(
+    mut store: ResMut<ParticleStore>,
+    mut start: ResMut<StepStart>,
+    clock: Res<SimClock>,
+) {
+    let half = 0.5 * clock.dt;
+    let start = &mut *start;
+    start.pos.clone_from(&store.pos);
+    start.vel.clone_from(&store.vel);
+    start.rho.clone_from(&store.rho);
+    let ParticleStore {
+        pos,
+        vel,
+        rho,
+        acc,
+        drho,
+        ..
+    } = &mut *store;
+    pos.par_iter_mut()
+        .zip(vel.par_iter_mut())
+        .zip(rho.par_iter_mut())
+        .zip(acc.par_iter().zip(drho.par_iter()))
+        .with_min_len(256)
+        .for_each(|(((p, v), r), (a, d))| {
+            *p += *v * half;
+            *v += *a * half;
+            *r += d * half;
+        });
+}
+
+/// The corrector and the final extrapolation to tⁿ⁺¹.
+pub fn correct(mut store: ResMut<ParticleStore>, start: Res<StepStart>, clock: Res<SimClock>) {
+    let dt = clock.dt;
+    let ParticleStore {
+        pos,
+        vel,
+        rho,
+        acc,
+        drho,
+        ..
+    } = &mut *store;
+    pos.par_iter_mut()
+        .zip(vel.par_iter_mut())
+        .zip(rho.par_iter_mut())
+        .zip(acc.par_iter().zip(drho.par_iter()))
+        .enumerate()
+        .with_min_len(256)
+        .for_each(|(k, (((p, v), r), (a, d)))| {
+            let v_half = start.vel[k] + *a * (0.5 * dt);
+            *p = start.pos[k] + v_half * dt;
+            *v = start.vel[k] + *a * dt;
+            *r = start.rho[k] + d * dt;
+        });
+}

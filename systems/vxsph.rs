@@ -1,0 +1,74 @@
+//! VXSPH: the XSPH correction applied to the velocity itself, in the free-surface layer only
+//! (the paper's hybrid scheme, after Özbulut et al. 2014):
+//!
+//! uᵢ ← uᵢ + ε Σⱼ (mⱼ/ρ̄ᵢⱼ)(uⱼ − uᵢ)Wᵢⱼ,  ρ̄ᵢⱼ = (ρᵢ + ρⱼ)/2  (Monaghan 1989, ε = 0.5).
+//!
+//! It keeps the thin surface layer together (the paper likens it to a surface tension) where
+//! APD, which needs a full neighbourhood, cannot act.
+
+use crate::neighbours::NeighbourGrid;
+use crate::particles::{GhostParticles, ParticleStore, Phase};
+use crate::prelude::*;
+use crate::schedule::Step;
+use rayon::prelude::*;
+
+/// VXSPH in the free-surface layer.
+pub struct VxsphPlugin {
+    /// ε.
+    pub epsilon: Real,
+}
+
+/// ε and scratch.
+#[derive(Resource, Debug)]
+pub struct Vxsph {
+    /// ε.
+    pub epsilon: Real,
+    smoothed: Vec<Vec2>,
+}
+
+impl Plugin for VxsphPlugin {
+    fn build(&self, sim: &mut Simulation) {
+        sim.insert_resource(Vxsph {
+            epsilon: self.epsilon,
+            smoothed: Vec::new(),
+        });
+        sim.add_systems(Step, vxsph.in_set(StepSet::VelocitySmoothing));
+    }
+}
+
+/// Smooths the velocity of the free-surface particles (all from the old velocities).
+pub fn vxsph(
+    mut store: ResMut<ParticleStore>,
+    ghosts: Res<GhostParticles>,
+    grid: Res<NeighbourGrid>,
+    fluid: Res<crate::fluid::Fluid>,
+    mut params: ResMut<Vxsph>,
+) {
+    let kernel = fluid.kernel;
+    let params = &mut *params;
+    let eps = params.epsilon;
+    params.smoothed.resize(store.len(), Vec2::ZERO);
+    let view = store.fields();
+    let ghost_view = ghosts.fields();
+    let phase = &store.phase;
+    params
+        .smoothed
+        .par_iter_mut()
+        .enumerate()
+        .with_min_len(64)
+        .for_each(|(i, out)| {
+            let v_i = view.vel[i];
+            if phase[i] != Phase::FreeSurface {
+                *out = v_i;
+                return;
+            }
+            let rho_i = view.rho[i];
+            let mut dv = Vec2::ZERO;
+            grid.for_each_neighbour(view.pos[i], &view, &ghost_view, |nb, j, _, r| {
+                let w = kernel.value(r);
+                dv += (nb.vel[j] - v_i) * (2.0 * nb.mass[j] / (rho_i + nb.rho[j]) * w);
+            });
+            *out = v_i + dv * eps;
+        });
+    store.vel.copy_from_slice(&params.smoothed);
+}
