@@ -64,6 +64,28 @@ impl Tank {
         p.x >= self.left() && p.x <= self.right() && p.y >= 0.0 && p.y <= self.height
     }
 
+    /// Specular reflection of a particle that has crossed a wall within the last step: its
+    /// position is mirrored back inside and its normal velocity reversed, the free-slip
+    /// wall's contact law. Returns true if the particle was outside.
+    pub fn reflect_inside(&self, p: &mut Vec2, v: &mut Vec2) -> bool {
+        let mut crossed = false;
+        for (wall, below) in [(self.left(), true), (self.right(), false)] {
+            if (below && p.x < wall) || (!below && p.x > wall) {
+                p.x = 2.0 * wall - p.x;
+                v.x = -v.x;
+                crossed = true;
+            }
+        }
+        for (wall, below) in [(0.0, true), (self.height, false)] {
+            if (below && p.y < wall) || (!below && p.y > wall) {
+                p.y = 2.0 * wall - p.y;
+                v.y = -v.y;
+                crossed = true;
+            }
+        }
+        crossed
+    }
+
     /// Calls `f` with each mirror image a particle at `p` needs: one per wall closer than
     /// `reach`, and the corner image across both walls where two such walls meet.
     pub fn for_each_mirror(&self, p: Vec2, reach: Real, mut f: impl FnMut(Mirror)) {

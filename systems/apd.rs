@@ -11,6 +11,11 @@
 //! displacement moves the particle only (no state is re-interpolated), and acts on interior
 //! particles only: the free-surface layer has VXSPH instead. Velocities are relative to the
 //! tank, so u_max is Galilean-invariant under the sway.
+//!
+//! Not in the paper: each displacement is capped at `max_shift` (5 % of Δx by default).
+//! Where a splash crowds particles, the 1/r² sum and the local u_c (metres per second there)
+//! give displacements near half a spacing per step with β = 1; uncapped, they overlap
+//! particles and a coarse Case 1 run blew up at its first wall impact.
 
 use crate::clock::SimClock;
 use crate::neighbours::NeighbourGrid;
@@ -26,6 +31,8 @@ pub struct ApdPlugin {
     pub velocity: ApdVelocity,
     /// β.
     pub beta: Real,
+    /// Largest displacement per step [m]; 0 for no cap.
+    pub max_shift: Real,
 }
 
 /// Parameters and scratch.
@@ -35,6 +42,8 @@ pub struct Apd {
     pub velocity: ApdVelocity,
     /// β.
     pub beta: Real,
+    /// Largest displacement per step [m]; 0 for no cap.
+    pub max_shift: Real,
     shift: Vec<Vec2>,
 }
 
@@ -43,6 +52,7 @@ impl Plugin for ApdPlugin {
         sim.insert_resource(Apd {
             velocity: self.velocity,
             beta: self.beta,
+            max_shift: self.max_shift,
             shift: Vec::new(),
         });
         sim.add_systems(Step, apd.in_set(StepSet::Shifting));
@@ -70,6 +80,7 @@ pub fn apd(
         ApdVelocity::Local => 0.0,
     };
     let local = params.velocity == ApdVelocity::Local;
+    let cap = params.max_shift;
     params.shift.resize(store.len(), Vec2::ZERO);
     let view = store.fields();
     let ghost_view = ghosts.fields();
@@ -113,7 +124,13 @@ pub fn apd(
             } else {
                 u_max
             };
-            *out = push * (r0 * r0 * u_c * scale);
+            let shift = push * (r0 * r0 * u_c * scale);
+            let length = shift.length();
+            *out = if cap > 0.0 && length > cap {
+                shift * (cap / length)
+            } else {
+                shift
+            };
         });
     store
         .pos

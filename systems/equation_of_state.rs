@@ -1,6 +1,7 @@
 //! Tait equation of state (paper Eq. 4) and the local speed of sound, for every particle.
 //!
-//! Free-surface particles get zero pressure: the paper's dynamic free-surface condition.
+//! With the zero-pressure condition on (the paper's dynamic free-surface condition),
+//! free-surface particles get p = 0.
 
 use crate::fluid::Fluid;
 use crate::particles::{ParticleStore, Phase};
@@ -9,10 +10,18 @@ use crate::schedule::Evaluation;
 use rayon::prelude::*;
 
 /// Pressure and sound speed from density.
-pub struct TaitEquationOfStatePlugin;
+pub struct TaitEquationOfStatePlugin {
+    /// p = 0 on free-surface particles.
+    pub zero_surface_pressure: bool,
+}
+
+/// Whether free-surface particles get zero pressure, as a resource.
+#[derive(Resource, Clone, Copy, Debug)]
+pub struct ZeroSurfacePressure(pub bool);
 
 impl Plugin for TaitEquationOfStatePlugin {
     fn build(&self, sim: &mut Simulation) {
+        sim.insert_resource(ZeroSurfacePressure(self.zero_surface_pressure));
         sim.add_systems(
             Evaluation,
             equation_of_state.in_set(EvalSet::EquationOfState),
@@ -20,8 +29,14 @@ impl Plugin for TaitEquationOfStatePlugin {
     }
 }
 
-/// pᵢ = (ρ₀c₀²/γ)[(ρᵢ/ρ₀)^γ − 1] (zero on the free surface), cᵢ = c₀(ρᵢ/ρ₀)^((γ−1)/2).
-pub fn equation_of_state(mut store: ResMut<ParticleStore>, fluid: Res<Fluid>) {
+/// pᵢ = (ρ₀c₀²/γ)[(ρᵢ/ρ₀)^γ − 1] (zero on the free surface if so set),
+/// cᵢ = c₀(ρᵢ/ρ₀)^((γ−1)/2).
+pub fn equation_of_state(
+    mut store: ResMut<ParticleStore>,
+    fluid: Res<Fluid>,
+    zero_surface: Res<ZeroSurfacePressure>,
+) {
+    let zero_surface = zero_surface.0;
     let ParticleStore {
         rho,
         phase,
@@ -36,9 +51,10 @@ pub fn equation_of_state(mut store: ResMut<ParticleStore>, fluid: Res<Fluid>) {
         .with_min_len(256)
         .for_each(|((p, c), (&rho, &phase))| {
             *c = fluid.local_sound_speed(rho);
-            *p = match phase {
-                Phase::FreeSurface => 0.0,
-                Phase::Interior => fluid.pressure(rho),
+            *p = if zero_surface && phase == Phase::FreeSurface {
+                0.0
+            } else {
+                fluid.pressure(rho)
             };
         });
 }

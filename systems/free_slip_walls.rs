@@ -6,28 +6,78 @@
 //! component reversed, tangential kept), which makes the wall free-slip and impermeable. The
 //! ghosts are rebuilt every step in a dense buffer, binned into the neighbour grid, and
 //! refreshed from their sources before each use.
+//!
+//! Ghost pressure (the paper is silent): with [`WallPressure::BodyForce`] (the default) a
+//! ghost's pressure is its source's plus ρ f·(r_ghost − r_source), f = (−ẍ_T, −g), so the
+//! pressure field continues linearly through the wall with the gradient ∂p/∂n = ρ f·n the
+//! momentum equation demands there (as for the fixed ghosts of Marrone et al. 2011 and the
+//! wall pressure of Adami et al. 2012). Plain mirroring ([`WallPressure::Mirror`], as in
+//! Colagrossi & Landrini 2003) makes ∂p/∂n = 0 at the wall: the layer next to the bottom is
+//! then under-supported, sinks towards the wall where the quintic kernel's gradient (which
+//! vanishes at r = 0) stops repelling it, and particles leak through the bottom of a tank at
+//! rest within about a second.
+//!
+//! The ghosts push a particle off a wall through pressure, and free-surface particles
+//! running up a wall have (nearly) none, so one can still reach the wall in a violent
+//! run-up. A particle found outside after the corrector is reflected back specularly
+//! (position mirrored, normal velocity reversed), which is the free-slip contact law; the
+//! count of reflections is in [`WallContacts`] and in `/stats`.
 
+use crate::fluid::Fluid;
 use crate::neighbours::NeighbourGrid;
 use crate::particles::{GhostParticles, ParticleStore};
 use crate::prelude::*;
+use crate::scene::WallPressure;
 use crate::schedule::{Evaluation, Step};
 use crate::tank::Mirror;
 
 /// Mirror ghosts across the bottom, side walls and roof.
-pub struct FreeSlipWallsPlugin;
+pub struct FreeSlipWallsPlugin {
+    /// How a ghost's pressure follows from its source's.
+    pub pressure: WallPressure,
+}
+
+/// The ghost-pressure rule, as a resource.
+#[derive(Resource, Clone, Copy, Debug)]
+pub struct GhostPressure(pub WallPressure);
 
 impl Plugin for FreeSlipWallsPlugin {
     fn build(&self, sim: &mut Simulation) {
+        sim.insert_resource(GhostPressure(self.pressure));
+        sim.insert_resource(WallContacts::default());
         sim.add_systems(
             Step,
             (
                 build_ghosts
                     .in_set(StepSet::NeighbourGrid)
                     .after(super::neighbour_grid::sort_into_cells),
-                mirror_ghosts.in_set(StepSet::Boundary),
+                (reflect_at_walls, mirror_ghosts)
+                    .chain()
+                    .in_set(StepSet::Boundary),
             ),
         );
         sim.add_systems(Evaluation, mirror_ghosts.in_set(EvalSet::Ghosts));
+    }
+}
+
+/// Particles reflected back from a wall.
+#[derive(Resource, Clone, Copy, Debug, Default)]
+pub struct WallContacts {
+    /// Reflections since the start of the run.
+    pub total: u64,
+}
+
+/// Reflects particles that crossed a wall during the step back inside.
+pub fn reflect_at_walls(
+    mut store: ResMut<ParticleStore>,
+    tank: Res<Tank>,
+    mut contacts: ResMut<WallContacts>,
+) {
+    let ParticleStore { pos, vel, .. } = &mut *store;
+    for (p, v) in pos.iter_mut().zip(vel.iter_mut()) {
+        if !tank.contains(*p) && tank.reflect_inside(p, v) {
+            contacts.total += 1;
+        }
     }
 }
 
@@ -76,10 +126,20 @@ pub fn build_ghosts(
         ghosts.source[d] = source;
         ghosts.mirror[d] = mirror;
     }
-    ghosts.mirror_from(&store);
+    ghosts.mirror_from(&store, None);
 }
 
 /// Refreshes every ghost from its source particle's current state.
-pub fn mirror_ghosts(store: Res<ParticleStore>, mut ghosts: ResMut<GhostParticles>) {
-    ghosts.mirror_from(&store);
+pub fn mirror_ghosts(
+    store: Res<ParticleStore>,
+    mut ghosts: ResMut<GhostParticles>,
+    rule: Res<GhostPressure>,
+    fluid: Res<Fluid>,
+    tank: Res<TankKinematics>,
+) {
+    let body_force = match rule.0 {
+        WallPressure::BodyForce => Some(Vec2::new(-tank.acceleration, -fluid.gravity)),
+        WallPressure::Mirror => None,
+    };
+    ghosts.mirror_from(&store, body_force);
 }

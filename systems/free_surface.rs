@@ -4,11 +4,20 @@
 //! than the threshold is a free-surface particle (paper: "fewer than 25"). Its density is set
 //! to ρ₀, and the equation of state gives it zero pressure, the paper's dynamic condition.
 //! Detection runs once per step on the end-of-step state; the phase holds for the next step.
+//!
+//! With [`SurfacePressure::Zero`] (the paper's condition) the top layer's centres, which lie
+//! half a spacing below the surface where the true pressure is ρ₀gΔx/2, lose the push of
+//! their own pressure: the layer settles by about a third of a spacing towards the one
+//! below, its count rises to the threshold and particles then flip between zero and full
+//! pressure (measured in a tank at rest at Δx = 0.02 m: spurious speeds of 3 % of √(gD)).
+//! [`SurfacePressure::EquationOfState`] keeps the detection (for VXSPH, APD and the probes)
+//! and leaves the pressure to the equation of state (spurious speeds below 0.1 % of √(gD)).
 
 use crate::fluid::Fluid;
 use crate::neighbours::NeighbourGrid;
 use crate::particles::{GhostParticles, ParticleStore, Phase};
 use crate::prelude::*;
+use crate::scene::SurfacePressure;
 use crate::schedule::Step;
 use rayon::prelude::*;
 
@@ -16,28 +25,39 @@ use rayon::prelude::*;
 pub struct FreeSurfacePlugin {
     /// Fewer neighbours than this: free surface.
     pub neighbour_threshold: u32,
+    /// Zero pressure (paper) or the equation of state on the surface.
+    pub pressure: SurfacePressure,
 }
 
-/// The detection threshold, as a resource.
+/// The detection settings, as a resource.
 #[derive(Resource, Clone, Copy, Debug)]
-pub struct FreeSurfaceThreshold(pub u32);
+pub struct FreeSurfaceSettings {
+    /// Fewer neighbours than this: free surface.
+    pub threshold: u32,
+    /// Zero pressure (paper) or the equation of state on the surface.
+    pub pressure: SurfacePressure,
+}
 
 impl Plugin for FreeSurfacePlugin {
     fn build(&self, sim: &mut Simulation) {
-        sim.insert_resource(FreeSurfaceThreshold(self.neighbour_threshold));
+        sim.insert_resource(FreeSurfaceSettings {
+            threshold: self.neighbour_threshold,
+            pressure: self.pressure,
+        });
         sim.add_systems(Step, detect_free_surface.in_set(StepSet::FreeSurface));
     }
 }
 
-/// Counts neighbours, sets the phase, and puts free-surface particles at ρ₀.
+/// Counts neighbours, sets the phase, and (zero-pressure condition) puts free-surface
+/// particles at ρ₀.
 pub fn detect_free_surface(
     mut store: ResMut<ParticleStore>,
     ghosts: Res<GhostParticles>,
     grid: Res<NeighbourGrid>,
     fluid: Res<Fluid>,
-    threshold: Res<FreeSurfaceThreshold>,
+    settings: Res<FreeSurfaceSettings>,
 ) {
-    let threshold = threshold.0;
+    let threshold = settings.threshold;
     let rho0 = fluid.rest_density;
     let ParticleStore {
         pos,
@@ -74,6 +94,9 @@ pub fn detect_free_surface(
                 Phase::Interior
             };
         });
+    if settings.pressure == SurfacePressure::EquationOfState {
+        return;
+    }
     rho.par_iter_mut()
         .zip(phase.par_iter())
         .filter(|(_, p)| **p == Phase::FreeSurface)

@@ -44,15 +44,21 @@ pub use tank_motion::SwayMotionPlugin;
 pub use vxsph::VxsphPlugin;
 
 use crate::Plugin;
-use crate::scene::{DensityCorrection, Motion, Scene};
+use crate::scene::{DensityCorrection, Motion, Scene, SurfacePressure};
 
 /// The stock plugins a scene switches on, in build order.
 pub fn plugins_for(scene: &Scene) -> Vec<Box<dyn Plugin>> {
     let s = &scene.scheme;
     let mut plugins: Vec<Box<dyn Plugin>> = vec![
         Box::new(NeighbourGridPlugin),
-        Box::new(FreeSlipWallsPlugin),
-        Box::new(TaitEquationOfStatePlugin),
+        Box::new(FreeSlipWallsPlugin {
+            pressure: s.wall_pressure,
+        }),
+        Box::new(TaitEquationOfStatePlugin {
+            zero_surface_pressure: s
+                .free_surface
+                .is_some_and(|f| f.pressure == SurfacePressure::Zero),
+        }),
         Box::new(ContinuityMomentumPlugin {
             viscosity: s.viscosity,
         }),
@@ -74,6 +80,7 @@ pub fn plugins_for(scene: &Scene) -> Vec<Box<dyn Plugin>> {
     if let Some(fs) = s.free_surface {
         plugins.push(Box::new(FreeSurfacePlugin {
             neighbour_threshold: fs.neighbour_threshold,
+            pressure: fs.pressure,
         }));
     }
     if let Some(DensityCorrection::Shepard { every }) = s.density_correction {
@@ -86,6 +93,7 @@ pub fn plugins_for(scene: &Scene) -> Vec<Box<dyn Plugin>> {
         plugins.push(Box::new(ApdPlugin {
             velocity: sh.velocity,
             beta: sh.beta,
+            max_shift: sh.max_shift * scene.fluid.spacing,
         }));
     }
     if !scene.probes.is_empty() {

@@ -1,7 +1,11 @@
 //! VXSPH: the XSPH correction applied to the velocity itself, in the free-surface layer only
 //! (the paper's hybrid scheme, after Özbulut et al. 2014):
 //!
-//! uᵢ ← uᵢ + ε Σⱼ (mⱼ/ρ̄ᵢⱼ)(uⱼ − uᵢ)Wᵢⱼ,  ρ̄ᵢⱼ = (ρᵢ + ρⱼ)/2  (Monaghan 1989, ε = 0.5).
+//! uᵢ ← uᵢ + ε Σⱼ (mⱼ/ρ̄ᵢⱼ)(uⱼ − uᵢ)Wᵢⱼ,  ρ̄ᵢⱼ = (ρᵢ + ρⱼ)/2  (Monaghan 1989),
+//!
+//! applied every step. Because it acts on the velocity, not only on the advection, it
+//! dissipates: at ε = 0.5 a first-mode free decay loses half its amplitude per period, so the
+//! scenes use ε = 0.02, which leaves the measured damping unchanged (docs/scheme.md).
 //!
 //! It keeps the thin surface layer together (the paper likens it to a surface tension) where
 //! APD, which needs a full neighbourhood, cannot act.

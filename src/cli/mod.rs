@@ -1,11 +1,16 @@
 //! The command line: `slosh-ecs SCENE.ron [--out FILE.mcap] [--duration S] [--threads N]
 //! [--set PATH=VALUE]...`.
 
+mod export;
+mod inspect;
 mod run;
 
-pub use run::{RunArgs, run};
+pub use export::export;
+pub use inspect::inspect;
+pub use run::{RunArgs, configure_threads, load_scene, run};
 
 use clap::{Parser, Subcommand};
+use std::path::PathBuf;
 
 /// Command-line interface.
 #[derive(Parser, Debug)]
@@ -27,7 +32,27 @@ pub struct Cli {
 
 /// Subcommands.
 #[derive(Subcommand, Debug)]
-pub enum Command {}
+pub enum Command {
+    /// Print the channels, message counts, time span and run metadata of an MCAP file.
+    Inspect {
+        /// The MCAP file.
+        file: PathBuf,
+    },
+    /// Write one JSON topic (a probe, /stats) of an MCAP file as CSV.
+    Export {
+        /// The MCAP file.
+        file: PathBuf,
+        /// The topic, e.g. /probes/left.
+        #[arg(long)]
+        topic: String,
+        /// Write CSV (the only format).
+        #[arg(long, default_value_t = true)]
+        csv: bool,
+        /// Output file [default: standard output].
+        #[arg(long)]
+        output: Option<PathBuf>,
+    },
+}
 
 /// Entry point of the binary; returns the process exit code (0 success, 1 run failed part
 /// way, 2 bad input).
@@ -35,5 +60,12 @@ pub fn main() -> i32 {
     let cli = Cli::parse();
     match cli.command {
         None => run(&cli.run),
+        Some(Command::Inspect { file }) => inspect(&file),
+        Some(Command::Export {
+            file,
+            topic,
+            output,
+            ..
+        }) => export(&file, &topic, output.as_deref()),
     }
 }

@@ -22,6 +22,7 @@ use crate::particles::{
 use crate::prelude::{Plugin, Simulation, StepSet};
 use crate::schedule::Step;
 use crate::systems::elevation_probe::ProbeReadings;
+use crate::systems::free_slip_walls::WallContacts;
 use crate::tank::{Tank, TankKinematics};
 use bevy_ecs::prelude::*;
 use foxglove::messages::packed_element_field::NumericType;
@@ -67,7 +68,10 @@ const STATS_SCHEMA: &str = r#"{
     "settled_level": {"type": "number", "description": "volume / tank width [m]"},
     "kinetic_energy": {"type": "number", "description": "tank frame [J/m]"},
     "potential_energy": {"type": "number", "description": "[J/m]"},
-    "max_density_deviation": {"type": "number", "description": "max |rho/rho0 - 1|"}
+    "max_density_deviation": {"type": "number", "description": "max |rho/rho0 - 1|"},
+    "centre_of_mass_x": {"type": "number", "description": "horizontal centre of mass, tank frame [m]"},
+    "centre_of_mass_z": {"type": "number", "description": "vertical centre of mass [m]"},
+    "wall_reflections": {"type": "integer", "description": "particles reflected back from a wall since the start"}
   },
   "required": ["time", "step", "dt", "particles", "volume", "settled_level", "kinetic_energy", "potential_energy", "max_density_deviation"]
 }"#;
@@ -209,6 +213,7 @@ pub fn write_frame(
     tank: Res<Tank>,
     kinematics: Res<TankKinematics>,
     probes: Option<Res<ProbeReadings>>,
+    contacts: Option<Res<WallContacts>>,
     particles: Query<(
         &ParticleId,
         &Position,
@@ -222,7 +227,10 @@ pub fn write_frame(
     let t = clock.time;
     let log_time = nanos(t);
     let spec = scene.0.output;
-    if clock_out.frames.is_multiple_of(u64::from(spec.particle_every)) {
+    if clock_out
+        .frames
+        .is_multiple_of(u64::from(spec.particle_every))
+    {
         const STRIDE: u32 = 25;
         out.buffer.clear();
         for (_, pos, vel, p, rho, phase) in &particles {
@@ -313,7 +321,8 @@ pub fn write_frame(
             );
         }
     }
-    let stats = RunStats::measure(&store, ghosts.len(), &fluid, &tank, t, clock.step, clock.dt);
+    let mut stats = RunStats::measure(&store, ghosts.len(), &fluid, &tank, t, clock.step, clock.dt);
+    stats.wall_reflections = contacts.map_or(0, |c| c.total);
     if let Ok(json) = serde_json::to_vec(&stats) {
         out.stats.log_with_meta(
             &json,

@@ -31,6 +31,13 @@ pub struct RunStats {
     pub potential_energy: Real,
     /// max |ρᵢ/ρ₀ − 1|.
     pub max_density_deviation: Real,
+    /// Horizontal centre of mass, tank frame [m]: its oscillation is the sloshing mode's,
+    /// and M ẍ_cm the horizontal sloshing force.
+    pub centre_of_mass_x: Real,
+    /// Vertical centre of mass [m].
+    pub centre_of_mass_z: Real,
+    /// Particles reflected back from a wall since the start (free-slip contact).
+    pub wall_reflections: u64,
 }
 
 impl RunStats {
@@ -52,8 +59,12 @@ impl RunStats {
             ghosts: ghosts as u64,
             ..Self::default()
         };
+        let mut total_mass = 0.0;
+        let mut moment = crate::math::Vec2::ZERO;
         for k in 0..store.len() {
             let (m, rho) = (store.mass[k], store.rho[k]);
+            total_mass += m;
+            moment += store.pos[k] * m;
             s.volume += m / rho;
             s.kinetic_energy += 0.5 * m * store.vel[k].length_squared();
             s.potential_energy += m * fluid.gravity * store.pos[k].y;
@@ -65,6 +76,10 @@ impl RunStats {
             }
         }
         s.settled_level = s.volume / tank.length;
+        if total_mass > 0.0 {
+            s.centre_of_mass_x = moment.x / total_mass;
+            s.centre_of_mass_z = moment.y / total_mass;
+        }
         s
     }
 }

@@ -67,16 +67,22 @@ impl GhostParticles {
     }
 
     /// Refreshes every ghost from its source: mirrored position and velocity, copied density,
-    /// mass, pressure and sound speed.
-    pub fn mirror_from(&mut self, store: &ParticleStore) {
+    /// mass and sound speed. The pressure is the source's, plus ρ f·(r_ghost − r_source) when
+    /// a body force per unit mass `f` is given: the wall-normal pressure gradient ∂p/∂n = ρ f·n
+    /// that the momentum equation requires at a wall at rest in the tank frame.
+    pub fn mirror_from(&mut self, store: &ParticleStore, body_force: Option<Vec2>) {
         for g in 0..self.source.len() {
             let s = self.source[g] as usize;
             let m = self.mirror[g];
-            self.pos[g] = m.position(store.pos[s]);
+            let pos = m.position(store.pos[s]);
+            self.pos[g] = pos;
             self.vel[g] = m.velocity(store.vel[s]);
             self.rho[g] = store.rho[s];
             self.mass[g] = store.mass[s];
-            self.pressure[g] = store.pressure[s];
+            self.pressure[g] = match body_force {
+                Some(f) => store.pressure[s] + store.rho[s] * f.dot(pos - store.pos[s]),
+                None => store.pressure[s],
+            };
             self.sound_speed[g] = store.sound_speed[s];
         }
     }

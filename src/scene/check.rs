@@ -230,13 +230,19 @@ pub fn check(scene: &Scene) -> Vec<Finding> {
             format!("must be in [0, 1], got {}", v.epsilon),
         );
     }
-    if let Some(sh) = s.shifting
-        && !(sh.beta.is_finite() && sh.beta >= 0.0)
-    {
-        error(
-            "scheme.shifting.beta",
-            format!("must be zero or positive, got {}", sh.beta),
-        );
+    if let Some(sh) = s.shifting {
+        if !(sh.beta.is_finite() && sh.beta >= 0.0) {
+            error(
+                "scheme.shifting.beta",
+                format!("must be zero or positive, got {}", sh.beta),
+            );
+        }
+        if !(sh.max_shift.is_finite() && (0.0..=1.0).contains(&sh.max_shift)) {
+            error(
+                "scheme.shifting.max_shift",
+                format!("must be in [0, 1] (a fraction of Δx), got {}", sh.max_shift),
+            );
+        }
     }
     if let Some(Motion::Sway {
         amplitude,

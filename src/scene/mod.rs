@@ -130,6 +130,9 @@ pub struct Scheme {
     pub gravity: Real,
     /// Fixed time step Δt [s] (paper: 1.5e-4).
     pub time_step: Real,
+    /// How the wall ghosts' pressure follows from their sources'.
+    #[serde(default)]
+    pub wall_pressure: WallPressure,
     /// Monaghan artificial viscosity (Eqs. 8–9); `None` for none.
     #[serde(default)]
     pub viscosity: Option<ArtificialViscosity>,
@@ -166,6 +169,16 @@ fn default_density_bound() -> Real {
     0.1
 }
 
+/// Pressure of a wall ghost (the paper leaves it open; see `systems/free_slip_walls.rs`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum WallPressure {
+    /// The source's pressure plus ρ f·(r_ghost − r_source): ∂p/∂n = ρ f·n at the wall.
+    #[default]
+    BodyForce,
+    /// The source's pressure: ∂p/∂n = 0 at the wall.
+    Mirror,
+}
+
 /// Monaghan artificial viscosity Πᵢⱼ (paper Eqs. 8–9).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -181,8 +194,22 @@ pub struct ArtificialViscosity {
 #[serde(deny_unknown_fields)]
 pub struct FreeSurface {
     /// A particle with fewer neighbours (fluid and ghost, self excluded) is on the free
-    /// surface. See `docs/scheme.md` for why the default is 29, not the paper's 25.
+    /// surface. See `docs/scheme.md` for why the scenes use 31, not the paper's 25.
     pub neighbour_threshold: u32,
+    /// The pressure of free-surface particles.
+    #[serde(default)]
+    pub pressure: SurfacePressure,
+}
+
+/// Pressure on the free-surface particles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum SurfacePressure {
+    /// The paper's dynamic condition: ρ = ρ₀ and p = 0 on free-surface particles.
+    #[default]
+    Zero,
+    /// Detection only (for VXSPH, APD and the probes); the pressure follows from the
+    /// equation of state as in the interior.
+    EquationOfState,
 }
 
 /// Density re-initialisation.
@@ -200,7 +227,8 @@ pub enum DensityCorrection {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Vxsph {
-    /// ε in uᵢ ← uᵢ + ε Σ (mⱼ/ρ̄ᵢⱼ)(uⱼ − uᵢ)Wᵢⱼ (Monaghan 1989; 0.5 by default).
+    /// ε in uᵢ ← uᵢ + ε Σ (mⱼ/ρ̄ᵢⱼ)(uⱼ − uᵢ)Wᵢⱼ, applied every step (the scenes use 0.02; see
+    /// `docs/scheme.md` for the damping measured against ε).
     pub epsilon: Real,
 }
 
@@ -221,6 +249,14 @@ pub struct Shifting {
     pub velocity: ApdVelocity,
     /// β of Eq. 10 (0.01–0.05 with the global speed; the local form needs none, so 1).
     pub beta: Real,
+    /// Largest displacement per step, as a fraction of Δx (not in the paper: a safety bound
+    /// against the 1/r² term where neighbours crowd; 0 for none).
+    #[serde(default = "default_max_shift")]
+    pub max_shift: Real,
+}
+
+fn default_max_shift() -> Real {
+    0.05
 }
 
 /// A free-surface elevation probe (paper's definition).

@@ -1,0 +1,72 @@
+//! `slosh-ecs export RUN.mcap --topic /probes/left --csv [--output FILE]`: one JSON topic
+//! (a probe, `/stats`) as CSV, one row per message, for spreadsheets and Python.
+
+use std::io::Write;
+use std::path::Path;
+
+/// Writes the topic's messages as CSV to `output` (stdout if `None`); returns the exit code.
+pub fn export(path: &Path, topic: &str, output: Option<&Path>) -> i32 {
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) => {
+            eprintln!("error: {}: cannot read: {e}", path.display());
+            return 2;
+        }
+    };
+    let stream = match mcap::MessageStream::new(&bytes) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {}: not an MCAP file: {e}", path.display());
+            return 2;
+        }
+    };
+    let mut header: Option<Vec<String>> = None;
+    let mut rows = String::new();
+    for message in stream {
+        let Ok(m) = message else { break };
+        if m.channel.topic != topic {
+            continue;
+        }
+        if m.channel.message_encoding != "json" {
+            eprintln!(
+                "error: {topic} is encoded as `{}`; export writes JSON topics (probes, /stats)",
+                m.channel.message_encoding
+            );
+            return 2;
+        }
+        let value: serde_json::Value = match serde_json::from_slice(&m.data) {
+            Ok(v) => v,
+            Err(e) => {
+                eprintln!("error: {topic}: undecodable message: {e}");
+                return 1;
+            }
+        };
+        let Some(obj) = value.as_object() else {
+            continue;
+        };
+        let keys = header.get_or_insert_with(|| obj.keys().cloned().collect());
+        let cells: Vec<String> = keys
+            .iter()
+            .map(|k| obj.get(k).map_or_else(String::new, |v| v.to_string()))
+            .collect();
+        rows.push_str(&format!(
+            "{},{}\n",
+            m.log_time as f64 * 1e-9,
+            cells.join(",")
+        ));
+    }
+    let Some(keys) = header else {
+        eprintln!("error: {}: no messages on topic `{topic}`", path.display());
+        return 2;
+    };
+    let text = format!("log_time,{}\n{rows}", keys.join(","));
+    let written = match output {
+        Some(p) => std::fs::write(p, text),
+        None => std::io::stdout().write_all(text.as_bytes()),
+    };
+    if let Err(e) = written {
+        eprintln!("error: writing the CSV: {e}");
+        return 1;
+    }
+    0
+}

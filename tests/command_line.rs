@@ -1,0 +1,170 @@
+//! The command line: a run writes a readable MCAP file, `--set` overrides work, bad input
+//! exits with code 2 and one line naming file, line and field.
+
+use std::process::Command;
+
+mod common;
+
+fn run(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(common::binary())
+        .args(args)
+        .current_dir(common::root())
+        .output()
+        .expect("run slosh-ecs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn a_run_writes_a_readable_mcap_with_the_contract_topics() {
+    let dir = common::temp_dir("cli_run");
+    let file = dir.join("case1.mcap");
+    let (code, stdout, stderr) = run(&[
+        "scenes/case1.ron",
+        "--out",
+        file.to_str().unwrap(),
+        "--duration",
+        "0.2",
+        "--set",
+        "fluid.spacing=0.03",
+        "--set",
+        "scheme.time_step=4e-4",
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("steps"), "{stdout}");
+    let bytes = std::fs::read(&file).unwrap();
+    let mut counts = std::collections::BTreeMap::new();
+    let mut last_time = 0;
+    let mut particles_field = None;
+    for message in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = message.unwrap();
+        *counts.entry(m.channel.topic.clone()).or_insert(0) += 1;
+        assert!(m.log_time >= last_time || m.channel.topic != "/stats");
+        if m.channel.topic == "/stats" {
+            last_time = m.log_time;
+            let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+            particles_field = v["particles"].as_u64();
+        }
+        if m.channel.topic == "/probes/left" {
+            let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+            assert!(v["elevation"].as_f64().unwrap().is_finite());
+        }
+        if m.channel.topic == "/particles" {
+            let schema = m.channel.schema.as_ref().unwrap();
+            assert_eq!(schema.name, "foxglove.PointCloud");
+            assert_eq!(schema.encoding, "protobuf");
+        }
+    }
+    // 0.2 s at 11.11 Hz: outputs at t = 0, 0.09, 0.18.
+    for topic in ["/particles", "/probes/left", "/stats", "/tf"] {
+        assert_eq!(counts.get(topic), Some(&3), "{topic}: {counts:?}");
+    }
+    assert!(particles_field.unwrap() > 100);
+    // inspect and export read it back.
+    let (code, stdout, _) = run(&["inspect", file.to_str().unwrap()]);
+    assert_eq!(code, 0);
+    assert!(stdout.contains("/probes/left") && stdout.contains("scene_path"));
+    let (code, csv, _) = run(&[
+        "export",
+        file.to_str().unwrap(),
+        "--topic",
+        "/probes/left",
+        "--csv",
+    ]);
+    assert_eq!(code, 0);
+    assert_eq!(csv.lines().count(), 4, "{csv}");
+    assert!(csv.lines().next().unwrap().contains("elevation"));
+}
+
+#[test]
+fn set_overrides_change_the_scene() {
+    let dir = common::temp_dir("cli_set");
+    let file = dir.join("o.mcap");
+    let (code, _, stderr) = run(&[
+        "scenes/case1.ron",
+        "--out",
+        file.to_str().unwrap(),
+        "--duration",
+        "0",
+        "--set",
+        "fluid.spacing=0.05",
+        "--set",
+        "tank.length=1.0",
+        "--set",
+        "fluid.body.depth=0.2",
+        "--set",
+        "motion.amplitude=0.01",
+        "--set",
+        "motion.phase=0.5",
+        "--set",
+        "scheme.time_step=5e-4",
+        "--set",
+        "probes[0].x=-0.4",
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    // 1.0 m / 0.05 m = 20 columns, 0.2 m / 0.05 m = 4 rows.
+    assert!(stderr.contains("80 particles"), "{stderr}");
+    let (_, stdout, _) = run(&["inspect", file.to_str().unwrap()]);
+    assert!(stdout.contains("amplitude: 0.01"), "{stdout}");
+    assert!(stdout.contains("phase: 0.5"), "{stdout}");
+    assert!(stdout.contains("x: -0.4"), "{stdout}");
+}
+
+fn assert_bad(args: &[&str], expected: &[&str]) {
+    let (code, stdout, stderr) = run(args);
+    assert_eq!(code, 2, "{args:?}: stdout {stdout} stderr {stderr}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "{args:?}: one line expected, got {stderr}");
+    for e in expected {
+        assert!(stderr.contains(e), "{args:?}: `{e}` not in {stderr}");
+    }
+    assert!(!stderr.contains("panicked"));
+}
+
+#[test]
+fn bad_scenes_exit_2_with_file_line_and_field() {
+    let dir = common::root().join("tests").join("bad_scenes");
+    let mut tried = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "ron") {
+            let expected_path = path.with_extension("expected");
+            let expected = std::fs::read_to_string(&expected_path)
+                .unwrap_or_else(|_| panic!("{} has no .expected file", path.display()));
+            let parts: Vec<&str> = expected.lines().filter(|l| !l.is_empty()).collect();
+            assert_bad(&[path.to_str().unwrap(), "--duration", "0"], &parts);
+            tried += 1;
+        }
+    }
+    assert!(tried >= 5);
+}
+
+#[test]
+fn bad_overrides_exit_2() {
+    assert_bad(
+        &["scenes/case1.ron", "--set", "fluid.spcing=0.02"],
+        &["--set fluid.spcing=0.02", "spcing"],
+    );
+    assert_bad(
+        &["scenes/case1.ron", "--set", "fluid.spacing=abc"],
+        &["--set fluid.spacing=abc", "fluid.spacing"],
+    );
+    assert_bad(
+        &["scenes/case1.ron", "--set", "fluid.spacing=-1"],
+        &[
+            "--set fluid.spacing=-1",
+            "must be positive",
+            "fluid.spacing",
+        ],
+    );
+    assert_bad(&["scenes/case1.ron", "--set", "nonsense"], &["PATH=VALUE"]);
+    assert_bad(
+        &["scenes/does_not_exist.ron"],
+        &["does_not_exist.ron", "cannot read"],
+    );
+}

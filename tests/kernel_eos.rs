@@ -1,0 +1,99 @@
+//! The quintic kernel and the Tait equation of state against their closed forms.
+
+use slosh_ecs::fluid::Fluid;
+use slosh_ecs::kernel::QuinticKernel;
+use slosh_ecs::math::Vec2;
+
+mod common;
+
+#[test]
+fn kernel_integrates_to_one_in_2d() {
+    for h in [0.0133, 0.05, 1.0] {
+        let k = QuinticKernel::new(h);
+        // ∫ W dA = ∫ 2π r W(r) dr over [0, 3h], by Simpson's rule.
+        let n = 3000;
+        let dr = k.support() / n as f64;
+        let mut sum = 0.0;
+        for i in 0..=n {
+            let r = i as f64 * dr;
+            let w = if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            sum += w * 2.0 * std::f64::consts::PI * r * k.value(r);
+        }
+        let integral = sum * dr / 3.0;
+        assert!((integral - 1.0).abs() < 1e-9, "h = {h}: ∫W = {integral}");
+    }
+}
+
+#[test]
+fn kernel_is_smooth_and_compact() {
+    let k = QuinticKernel::new(0.1);
+    assert_eq!(k.value(0.3), 0.0);
+    assert_eq!(k.value(0.31), 0.0);
+    assert_eq!(k.derivative(0.3), 0.0);
+    // Continuous at the joints q = 1 and q = 2.
+    for q in [1.0, 2.0] {
+        let (a, b) = (k.value(0.1 * q - 1e-9), k.value(0.1 * q + 1e-9));
+        assert!((a - b).abs() < 1e-6 * k.value(0.0));
+    }
+    // W(0) = σ (3⁵ − 6·2⁵ + 15) = 66σ.
+    let sigma = 7.0 / (478.0 * std::f64::consts::PI * 0.01);
+    assert!((k.value(0.0) - 66.0 * sigma).abs() < 1e-9 * k.value(0.0));
+}
+
+#[test]
+fn kernel_derivative_matches_finite_differences() {
+    let k = QuinticKernel::new(0.02);
+    for i in 1..59 {
+        let r = i as f64 * 0.001;
+        let e = 1e-7;
+        let fd = (k.value(r + e) - k.value(r - e)) / (2.0 * e);
+        assert!(
+            (fd - k.derivative(r)).abs() < 1e-5 * k.derivative(0.02).abs(),
+            "r = {r}: {fd} vs {}",
+            k.derivative(r)
+        );
+        let grad = k.gradient(Vec2::new(0.6 * r, 0.8 * r), r);
+        assert!((grad.length() - k.derivative(r).abs()).abs() < 1e-9 * grad.length().max(1.0));
+    }
+}
+
+#[test]
+fn lattice_sums_reproduce_a_constant_and_a_linear_gradient() {
+    // On a square lattice of spacing dx with h = 1.33 dx: Σ W dx² ≈ 1, and the gradient
+    // estimate Σ (f_j − f_i) ∇ᵢW dx² of f = x is 1.
+    let dx = 0.01;
+    let k = QuinticKernel::new(1.33 * dx);
+    let (mut sum, mut moment) = (0.0, 0.0);
+    for i in -5..=5 {
+        for j in -5..=5 {
+            let r_ij = Vec2::new(-(i as f64) * dx, -(j as f64) * dx);
+            let r = r_ij.length();
+            sum += k.value(r) * dx * dx;
+            if r > 0.0 {
+                moment += (i as f64 * dx) * k.gradient(r_ij, r).x * dx * dx;
+            }
+        }
+    }
+    assert!((sum - 1.0).abs() < 2e-3, "Σ W ΔV = {sum}");
+    assert!((moment - 1.0).abs() < 2e-3, "Σ x ∂W/∂x ΔV = {moment}");
+}
+
+#[test]
+fn tait_equation_of_state() {
+    let scene = common::scene("case1.ron", &[]);
+    let f = Fluid::from_scene(&scene);
+    let b = 1000.0 * 40.0 * 40.0 / 7.0;
+    assert!((f.pressure(1000.0)).abs() < 1e-9);
+    assert!((f.pressure(1010.0) - b * (1.01f64.powi(7) - 1.0)).abs() < 1e-6);
+    for p in [0.0, 100.0, 2943.0, 1e5] {
+        assert!((f.pressure(f.density_at_pressure(p)) - p).abs() < 1e-6 * p.max(1.0));
+    }
+    assert!((f.local_sound_speed(1000.0) - 40.0).abs() < 1e-12);
+    assert!((f.local_sound_speed(1010.0) - 40.0 * 1.01f64.powi(3)).abs() < 1e-9);
+}
