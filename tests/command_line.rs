@@ -168,3 +168,50 @@ fn bad_overrides_exit_2() {
         &["does_not_exist.ron", "cannot read"],
     );
 }
+
+#[test]
+fn sigint_closes_a_readable_file_and_exits_130() {
+    let dir = common::temp_dir("cli_sigint");
+    let file = dir.join("int.mcap");
+    let mut child = Command::new(common::binary())
+        .args([
+            "scenes/case1.ron",
+            "--out",
+            file.to_str().unwrap(),
+            "--set",
+            "fluid.spacing=0.03",
+            "--set",
+            "scheme.time_step=4e-4",
+            "--quiet",
+        ])
+        .current_dir(common::root())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until at least one output frame beyond t = 0 has been written.
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bytes = std::fs::read(&file).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap();
+    assert!(
+        summary.is_some(),
+        "the interrupted file has no summary: not closed"
+    );
+    let n = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .filter(|m| m.as_ref().is_ok_and(|m| m.channel.topic == "/stats"))
+        .count();
+    assert!(n >= 1);
+}

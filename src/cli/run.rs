@@ -6,6 +6,8 @@ use crate::simulation::Simulation;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 /// Arguments of a run.
@@ -130,10 +132,16 @@ pub fn run(args: &RunArgs) -> i32 {
         bar.enable_steady_tick(Duration::from_millis(250));
         bar
     };
+    let interrupted = Arc::new(AtomicBool::new(false));
+    let terminated = Arc::new(AtomicBool::new(false));
+    // Ctrl-C and SIGTERM finish the current step, close the file, and exit 130 / 143.
+    let _ = signal_hook::flag::register(signal_hook::consts::SIGINT, interrupted.clone());
+    let _ = signal_hook::flag::register(signal_hook::consts::SIGTERM, terminated.clone());
+    let stop = || interrupted.load(Ordering::Relaxed) || terminated.load(Ordering::Relaxed);
     let start = Instant::now();
     let mut result = sim.initialise();
     let mut done = 0;
-    while result.is_ok() && done < steps {
+    while result.is_ok() && done < steps && !stop() {
         result = sim.step();
         done += 1;
         if done % 64 == 0 || done == steps {
@@ -162,11 +170,25 @@ pub fn run(args: &RunArgs) -> i32 {
         return 1;
     }
     match result {
-        Ok(()) => 0,
         Err(d) => {
             eprintln!("error: the run failed at {d}");
             1
         }
+        Ok(()) if interrupted.load(Ordering::Relaxed) => {
+            eprintln!(
+                "interrupted at t = {:.4} s; the output is complete up to there",
+                sim.clock().time
+            );
+            130
+        }
+        Ok(()) if terminated.load(Ordering::Relaxed) => {
+            eprintln!(
+                "terminated at t = {:.4} s; the output is complete up to there",
+                sim.clock().time
+            );
+            143
+        }
+        Ok(()) => 0,
     }
 }
 

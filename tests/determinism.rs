@@ -1,0 +1,45 @@
+//! The same scene gives a bitwise identical state, whatever the thread count: the pair loops
+//! write per particle, the sort is a stable counting sort, and no sum depends on the split.
+
+use slosh_ecs::prelude::*;
+use std::hash::{Hash, Hasher};
+
+mod common;
+
+fn state_hash(threads: usize) -> u64 {
+    let scene = common::scene(
+        "case1.ron",
+        &["fluid.spacing=0.03", "scheme.time_step=4e-4"],
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let mut sim = Simulation::from_scene(&scene);
+        sim.run_steps(300).unwrap();
+        let mut hasher = std::collections::hash_map::DefaultHasher::new();
+        let mut query = sim
+            .world
+            .query::<(&ParticleId, &Position, &Velocity, &Density)>();
+        let mut rows: Vec<_> = query
+            .iter(&sim.world)
+            .map(|(id, p, v, r)| (id.0, p.0.to_array(), v.0.to_array(), r.0))
+            .collect();
+        rows.sort_by_key(|r| r.0);
+        for (id, p, v, r) in rows {
+            id.hash(&mut hasher);
+            for x in p.iter().chain(v.iter()).chain(std::iter::once(&r)) {
+                x.to_bits().hash(&mut hasher);
+            }
+        }
+        hasher.finish()
+    })
+}
+
+#[test]
+fn identical_state_for_one_and_two_threads_and_repeated_runs() {
+    let one = state_hash(1);
+    assert_eq!(one, state_hash(1), "two runs with one thread differ");
+    assert_eq!(one, state_hash(2), "one and two threads differ");
+}
