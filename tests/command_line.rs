@@ -173,7 +173,7 @@ fn bad_overrides_exit_2() {
 fn sigint_closes_a_readable_file_and_exits_130() {
     let dir = common::temp_dir("cli_sigint");
     let file = dir.join("int.mcap");
-    let mut child = Command::new(common::binary())
+    let child = Command::new(common::binary())
         .args([
             "scenes/case1.ron",
             "--out",
