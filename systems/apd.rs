@@ -101,7 +101,7 @@ pub fn apd(
             let mut count = 0u32;
             let mut du = Vec2::ZERO;
             let mut w_sum = 0.0;
-            grid.for_each_neighbour(view.pos[i], &view, &ghost_view, |nb, j, r_ij, r| {
+            grid.for_each_neighbour(i, view.pos[i], &view, &ghost_view, |nb, j, r_ij, r| {
                 push += r_ij / (r * r * r);
                 dist_sum += r;
                 count += 1;

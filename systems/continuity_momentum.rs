@@ -65,24 +65,23 @@ pub fn continuity_momentum(
         .with_min_len(64)
         .for_each(|(i, (acc_i, drho_i))| {
             let (pos_i, vel_i, rho_i) = (view.pos[i], view.vel[i], view.rho[i]);
-            let p_term_i = view.pressure[i] / (rho_i * rho_i);
+            let p_term_i = view.pressure_term[i];
             let c_i = view.sound_speed[i];
             let mut a = Vec2::ZERO;
             let mut div = 0.0;
-            grid.for_each_neighbour(pos_i, &view, &ghost_view, |nb, j, r_ij, r| {
+            grid.for_each_neighbour(i, pos_i, &view, &ghost_view, |nb, j, r_ij, r| {
                 let grad = kernel.gradient(r_ij, r);
                 let u_ij = vel_i - nb.vel[j];
-                let rho_j = nb.rho[j];
-                let m_j = nb.mass[j];
                 let dot = u_ij.dot(r_ij);
+                // Πᵢⱼ = −α μᵢⱼ (cᵢ + cⱼ)/(ρᵢ + ρⱼ), μᵢⱼ = h uᵢⱼ·rᵢⱼ/(r² + θh²), one division.
                 let pi_ij = if dot < 0.0 && alpha > 0.0 {
-                    let mu = h * dot / (r * r + theta_h2);
-                    -alpha * mu * (c_i + nb.sound_speed[j]) / (rho_i + rho_j)
+                    -alpha * h * dot * (c_i + nb.sound_speed[j])
+                        / ((r * r + theta_h2) * (rho_i + nb.rho[j]))
                 } else {
                     0.0
                 };
-                a -= grad * (m_j * (p_term_i + nb.pressure[j] / (rho_j * rho_j) + pi_ij));
-                div += m_j / rho_j * u_ij.dot(grad);
+                a -= grad * (nb.mass[j] * (p_term_i + nb.pressure_term[j] + pi_ij));
+                div += nb.volume[j] * u_ij.dot(grad);
             });
             *acc_i = a;
             *drho_i = rho_i * div;

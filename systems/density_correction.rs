@@ -65,7 +65,7 @@ pub fn shepard_filter(
         .for_each(|(i, out)| {
             let mut num = view.mass[i] * w0;
             let mut den = view.mass[i] / view.rho[i] * w0;
-            grid.for_each_neighbour(view.pos[i], &view, &ghost_view, |nb, j, _, r| {
+            grid.for_each_neighbour(i, view.pos[i], &view, &ghost_view, |nb, j, _, r| {
                 let w = kernel.value(r);
                 num += nb.mass[j] * w;
                 den += nb.mass[j] / nb.rho[j] * w;

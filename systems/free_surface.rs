@@ -66,6 +66,8 @@ pub fn detect_free_surface(
         mass,
         pressure,
         sound_speed,
+        pressure_term,
+        volume,
         phase,
         neighbour_count,
         ..
@@ -77,6 +79,8 @@ pub fn detect_free_surface(
         mass,
         pressure,
         sound_speed,
+        pressure_term,
+        volume,
     };
     let ghost_view = ghosts.fields();
     neighbour_count
@@ -86,7 +90,7 @@ pub fn detect_free_surface(
         .with_min_len(64)
         .for_each(|(i, (count, phase))| {
             let mut n = 0;
-            grid.for_each_neighbour(view.pos[i], &view, &ghost_view, |_, _, _, _| n += 1);
+            grid.for_each_neighbour(i, view.pos[i], &view, &ghost_view, |_, _, _, _| n += 1);
             *count = n;
             *phase = if n < threshold {
                 Phase::FreeSurface

@@ -2,9 +2,11 @@
 //!
 //! A stable counting sort by cell (O(N), no allocation after the first step) decides each
 //! particle's slot; the components are then copied straight into their slots, so gathering
-//! and sorting are one pass. The pair loops that follow walk contiguous cell ranges.
+//! and sorting are one pass. Once the ghosts are binned, one scan of the cell blocks builds
+//! the neighbour lists that every pair loop of the step walks.
 
 use crate::neighbours::NeighbourGrid;
+use crate::particles::GhostParticles;
 use crate::particles::{Density, Mass, ParticleId, ParticleStore, Phase, Position, Velocity};
 use crate::prelude::*;
 use crate::schedule::Step;
@@ -14,7 +16,16 @@ pub struct NeighbourGridPlugin;
 
 impl Plugin for NeighbourGridPlugin {
     fn build(&self, sim: &mut Simulation) {
-        sim.add_systems(Step, sort_into_cells.in_set(StepSet::NeighbourGrid));
+        sim.add_systems(
+            Step,
+            (
+                sort_into_cells.in_set(StepSet::NeighbourGrid),
+                build_neighbour_lists
+                    .in_set(StepSet::NeighbourGrid)
+                    .after(sort_into_cells)
+                    .after(super::free_slip_walls::build_ghosts),
+            ),
+        );
     }
 }
 
@@ -61,4 +72,13 @@ pub fn sort_into_cells(
     }
     grid.binned_pos.clear();
     grid.binned_pos.extend_from_slice(&store.pos);
+}
+
+/// Lists every particle's neighbours (fluid and ghosts) for the pair loops of this step.
+pub fn build_neighbour_lists(
+    mut grid: ResMut<NeighbourGrid>,
+    store: Res<ParticleStore>,
+    ghosts: Res<GhostParticles>,
+) {
+    grid.build_lists(&store.pos, &ghosts.pos);
 }

@@ -68,7 +68,7 @@ pub fn vxsph(
             }
             let rho_i = view.rho[i];
             let mut dv = Vec2::ZERO;
-            grid.for_each_neighbour(view.pos[i], &view, &ghost_view, |nb, j, _, r| {
+            grid.for_each_neighbour(i, view.pos[i], &view, &ghost_view, |nb, j, _, r| {
                 let w = kernel.value(r);
                 dv += (nb.vel[j] - v_i) * (2.0 * nb.mass[j] / (rho_i + nb.rho[j]) * w);
             });

@@ -1,11 +1,15 @@
 //! The neighbour grid: a uniform cell grid over the tank and its ghost margin, with the
-//! particles physically sorted by cell so that a pair loop walks contiguous slot ranges and
-//! stores no neighbour list.
+//! particles physically sorted by cell, and the per-step neighbour lists built from it.
 //!
-//! The grid is rebuilt once per step (by `systems/neighbour_grid.rs`). Its cells are wider
-//! than the kernel support by a *skin* so that the particles may move during the step (the
-//! predictor half step, the corrector, the corrections) without a pair being missed; the
-//! diagnostics check that no particle moved more than half the skin since the grid was built.
+//! The grid is rebuilt once per step (by `systems/neighbour_grid.rs`); one scan of the 3 × 3
+//! cell blocks then lists, for every particle, the fluid particles and ghosts within the
+//! support plus a *skin*. The five pair passes of a step (two evaluations, free-surface
+//! detection, corrections) walk these short lists instead of scanning the cell blocks again:
+//! the blocks hold about 3.5 times more candidates than neighbours, and that rejection test,
+//! unpredictable for the branch predictor, was most of the cost (see docs/performance.md).
+//! The lists are flat arrays of fixed stride, reused every step (no allocation once sized).
+//! The skin lets particles move during the step without a pair being missed; the diagnostics
+//! check that no particle moved more than half the skin since the lists were built.
 
 use crate::math::{Real, Vec2};
 use crate::particles::FieldView;
@@ -36,6 +40,14 @@ pub struct NeighbourGrid {
     pub ghost_start: Vec<u32>,
     /// Positions of the fluid particles when the grid was built (for the skin check).
     pub binned_pos: Vec<Vec2>,
+    /// Entries per particle in the neighbour lists.
+    stride: usize,
+    /// Fluid neighbours of store slot i: `fluid_list[i*stride..][..fluid_len[i]]`.
+    fluid_list: Vec<u32>,
+    fluid_len: Vec<u32>,
+    /// Ghost neighbours of store slot i, likewise.
+    ghost_list: Vec<u32>,
+    ghost_len: Vec<u32>,
 }
 
 impl NeighbourGrid {
@@ -57,6 +69,11 @@ impl NeighbourGrid {
             fluid_start: vec![0; nx * nz + 1],
             ghost_start: vec![0; nx * nz + 1],
             binned_pos: Vec::new(),
+            stride: 64,
+            fluid_list: Vec::new(),
+            fluid_len: Vec::new(),
+            ghost_list: Vec::new(),
+            ghost_len: Vec::new(),
         }
     }
 
@@ -68,10 +85,7 @@ impl NeighbourGrid {
     /// Cell coordinates of a position, clamped into the grid.
     #[inline]
     pub fn cell_xz(&self, p: Vec2) -> (usize, usize) {
-        let rel = (p - self.origin) / self.cell_size;
-        let cx = (rel.x.max(0.0) as usize).min(self.nx - 1);
-        let cz = (rel.y.max(0.0) as usize).min(self.nz - 1);
-        (cx, cz)
+        cell_coords(self.origin, self.cell_size, self.nx, self.nz, p)
     }
 
     /// Linear cell index of a position (row-major in z).
@@ -100,58 +114,115 @@ impl NeighbourGrid {
         }
     }
 
-    /// Calls `f(j, r_ij, r)` for every slot j of `side` (fluid or ghost) within the support of
-    /// position `p`, where r_ij = p − pos_j and r = |r_ij|. `starts` is the matching cell
-    /// range table (`fluid_start` or `ghost_start`). The particle itself, if in `side`, is
-    /// visited with r = 0; callers skip it where needed.
-    #[inline(always)]
-    pub fn for_each_within(
-        &self,
-        p: Vec2,
-        starts: &[u32],
-        side: &FieldView<'_>,
-        mut f: impl FnMut(usize, Vec2, Real),
-    ) {
-        let (cx, cz) = self.cell_xz(p);
-        let x0 = cx.saturating_sub(1);
-        let x1 = (cx + 1).min(self.nx - 1);
-        let z0 = cz.saturating_sub(1);
-        let z1 = (cz + 1).min(self.nz - 1);
-        let r2max = self.support * self.support;
-        for z in z0..=z1 {
-            let row = z * self.nx;
-            let begin = starts[row + x0] as usize;
-            let end = starts[row + x1 + 1] as usize;
-            for j in begin..end {
-                let r_ij = p - side.pos[j];
-                let r2 = r_ij.length_squared();
-                if r2 < r2max {
-                    f(j, r_ij, r2.sqrt());
+    /// Builds the neighbour lists of all fluid particles from the binned positions: every
+    /// fluid particle (other than itself) and ghost within support + skin. Grows the stride
+    /// (and rebuilds) if a particle has more entries than fit.
+    pub fn build_lists(&mut self, fluid_pos: &[Vec2], ghost_pos: &[Vec2]) {
+        use rayon::prelude::*;
+        let n = fluid_pos.len();
+        let reach = self.support + self.skin;
+        let reach2 = reach * reach;
+        loop {
+            let stride = self.stride;
+            self.fluid_list.resize(n * stride, 0);
+            self.ghost_list.resize(n * stride, 0);
+            self.fluid_len.resize(n, 0);
+            self.ghost_len.resize(n, 0);
+            let Self {
+                origin,
+                cell_size,
+                nx,
+                nz,
+                fluid_start,
+                ghost_start,
+                fluid_list: fl,
+                ghost_list: gl,
+                fluid_len: flen,
+                ghost_len: glen,
+                ..
+            } = self;
+            let (origin, cell_size, nx, nz) = (*origin, *cell_size, *nx, *nz);
+            let (fluid_starts, ghost_starts) = (&*fluid_start, &*ghost_start);
+            let scan = |p: Vec2, starts: &[u32], pos: &[Vec2], skip: usize, out: &mut [u32]| {
+                let (cx, cz) = cell_coords(origin, cell_size, nx, nz, p);
+                let x0 = cx.saturating_sub(1);
+                let x1 = (cx + 1).min(nx - 1);
+                let z0 = cz.saturating_sub(1);
+                let z1 = (cz + 1).min(nz - 1);
+                let mut count = 0usize;
+                for z in z0..=z1 {
+                    let row = z * nx;
+                    let (begin, end) = (starts[row + x0] as usize, starts[row + x1 + 1] as usize);
+                    for (j, &q) in pos.iter().enumerate().take(end).skip(begin) {
+                        if j != skip && (p - q).length_squared() < reach2 {
+                            if count < out.len() {
+                                out[count] = j as u32;
+                            }
+                            count += 1;
+                        }
+                    }
                 }
+                count
+            };
+            let needed = fl
+                .par_chunks_mut(stride)
+                .zip(gl.par_chunks_mut(stride))
+                .zip(flen.par_iter_mut().zip(glen.par_iter_mut()))
+                .enumerate()
+                .with_min_len(64)
+                .map(|(i, ((fo, go), (fc, gc)))| {
+                    let p = fluid_pos[i];
+                    let nf = scan(p, fluid_starts, fluid_pos, i, fo);
+                    let ng = scan(p, ghost_starts, ghost_pos, usize::MAX, go);
+                    *fc = nf.min(stride) as u32;
+                    *gc = ng.min(stride) as u32;
+                    nf.max(ng)
+                })
+                .max()
+                .unwrap_or(0);
+            if needed <= self.stride {
+                return;
             }
+            self.stride = needed.next_multiple_of(16);
         }
     }
 
     /// Calls `f(view, j, r_ij, r)` for every fluid particle and every ghost j within the
-    /// support of position `p`, with 0 < r < support: the particle itself (r = 0) is skipped.
-    /// `view` is `fluid` or `ghosts`, whichever j belongs to, so the pair body is written once.
+    /// support of store slot `i` at its current position `p`, with 0 < r < support. `view`
+    /// is `fluid` or `ghosts`, whichever j belongs to, so the pair body is written once.
+    /// Valid while no particle has moved more than half the skin since [`Self::build_lists`].
     #[inline(always)]
     pub fn for_each_neighbour(
         &self,
+        i: usize,
         p: Vec2,
         fluid: &FieldView<'_>,
         ghosts: &FieldView<'_>,
         mut f: impl FnMut(&FieldView<'_>, usize, Vec2, Real),
     ) {
-        self.for_each_within(p, &self.fluid_start, fluid, |j, r_ij, r| {
-            if r > 0.0 {
-                f(fluid, j, r_ij, r)
+        let r2max = self.support * self.support;
+        let base = i * self.stride;
+        for (list, len, view) in [
+            (&self.fluid_list, &self.fluid_len, fluid),
+            (&self.ghost_list, &self.ghost_len, ghosts),
+        ] {
+            for &j in &list[base..base + len[i] as usize] {
+                let j = j as usize;
+                let r_ij = p - view.pos[j];
+                let r2 = r_ij.length_squared();
+                if r2 < r2max && r2 > 0.0 {
+                    f(view, j, r_ij, r2.sqrt());
+                }
             }
-        });
-        self.for_each_within(p, &self.ghost_start, ghosts, |j, r_ij, r| {
-            if r > 0.0 {
-                f(ghosts, j, r_ij, r)
-            }
-        });
+        }
     }
+}
+
+/// Cell coordinates of `p` in a grid with lower-left corner `origin`, clamped into it.
+#[inline]
+fn cell_coords(origin: Vec2, cell_size: Real, nx: usize, nz: usize, p: Vec2) -> (usize, usize) {
+    let rel = (p - origin) / cell_size;
+    let cx = (rel.x.max(0.0) as usize).min(nx - 1);
+    let cz = (rel.y.max(0.0) as usize).min(nz - 1);
+    (cx, cz)
 }

@@ -28,6 +28,10 @@ pub struct GhostParticles {
     pub pressure: Vec<Real>,
     /// Source sound speed.
     pub sound_speed: Vec<Real>,
+    /// p/ρ² with the ghost's own pressure.
+    pub pressure_term: Vec<Real>,
+    /// m/ρ.
+    pub volume: Vec<Real>,
 }
 
 impl GhostParticles {
@@ -50,6 +54,8 @@ impl GhostParticles {
             mass: &self.mass,
             pressure: &self.pressure,
             sound_speed: &self.sound_speed,
+            pressure_term: &self.pressure_term,
+            volume: &self.volume,
         }
     }
 
@@ -64,6 +70,8 @@ impl GhostParticles {
         self.mass.resize(n, 0.0);
         self.pressure.resize(n, 0.0);
         self.sound_speed.resize(n, 0.0);
+        self.pressure_term.resize(n, 0.0);
+        self.volume.resize(n, 0.0);
     }
 
     /// Refreshes every ghost from its source: mirrored position and velocity, copied density,
@@ -79,10 +87,14 @@ impl GhostParticles {
             self.vel[g] = m.velocity(store.vel[s]);
             self.rho[g] = store.rho[s];
             self.mass[g] = store.mass[s];
-            self.pressure[g] = match body_force {
-                Some(f) => store.pressure[s] + store.rho[s] * f.dot(pos - store.pos[s]),
-                None => store.pressure[s],
+            let (rho, p) = (store.rho[s], store.pressure[s]);
+            let p = match body_force {
+                Some(f) => p + rho * f.dot(pos - store.pos[s]),
+                None => p,
             };
+            self.pressure[g] = p;
+            self.pressure_term[g] = p / (rho * rho);
+            self.volume[g] = store.mass[s] / rho;
             self.sound_speed[g] = store.sound_speed[s];
         }
     }
