@@ -215,3 +215,57 @@ fn sigint_closes_a_readable_file_and_exits_130() {
         .count();
     assert!(n >= 1);
 }
+
+/// A run that fails part-way exits 1 with a diagnosis, and its file is closed and readable.
+fn assert_fails_readably(name: &str, sets: &[&str], expected: &[&str]) {
+    let dir = common::temp_dir(name);
+    let file = dir.join("f.mcap");
+    let mut args = vec![
+        "scenes/case1.ron",
+        "--out",
+        file.to_str().unwrap(),
+        "--quiet",
+        "--duration",
+        "3",
+    ];
+    for s in sets {
+        args.push("--set");
+        args.push(s);
+    }
+    let (code, _, stderr) = run(&args);
+    assert_eq!(code, 1, "{name}: {stderr}");
+    for e in expected {
+        assert!(stderr.contains(e), "{name}: `{e}` not in {stderr}");
+    }
+    let bytes = std::fs::read(&file).unwrap();
+    assert!(
+        mcap::Summary::read(&bytes).unwrap().is_some(),
+        "{name}: file not closed"
+    );
+    assert!(mcap::MessageStream::new(&bytes).unwrap().all(|m| m.is_ok()));
+}
+
+#[test]
+fn failing_runs_diagnose_and_keep_their_output() {
+    // Too soft a fluid: the density bound trips.
+    assert_fails_readably(
+        "fail_soft",
+        &[
+            "fluid.spacing=0.03",
+            "scheme.time_step=4e-4",
+            "scheme.sound_speed=3.0",
+        ],
+        &["the run failed at step", "likely cause", "c₀ too low"],
+    );
+    // Δt near the CFL limit without viscosity: the state blows up.
+    assert_fails_readably(
+        "fail_cfl",
+        &[
+            "fluid.spacing=0.03",
+            "scheme.time_step=3.9e-3",
+            "scheme.sound_speed=10.0",
+            "scheme.viscosity=None",
+        ],
+        &["the run failed at step", "particle", "likely cause"],
+    );
+}

@@ -202,7 +202,12 @@ pub fn check(scene: &Scene) -> Vec<Finding> {
             );
         }
     }
-    let (top, interior) = lattice_neighbour_counts(s.smoothing_ratio);
+    // Counted only for a sane ratio (the lattice loop grows as its square).
+    let (top, interior) = if positive(s.smoothing_ratio) && s.smoothing_ratio <= 4.0 {
+        lattice_neighbour_counts(s.smoothing_ratio)
+    } else {
+        (0, u32::MAX)
+    };
     if let Some(fs) = s.free_surface
         && (fs.neighbour_threshold == 0 || fs.neighbour_threshold > interior)
     {
@@ -331,6 +336,23 @@ pub fn check(scene: &Scene) -> Vec<Finding> {
             format!("must be zero or positive, got {}", scene.end_time),
         );
     }
+    if positive(s.time_step)
+        && positive(s.sound_speed)
+        && positive(s.smoothing_ratio)
+        && positive(dx)
+    {
+        let cfl = s.sound_speed * s.time_step / scene.smoothing_length();
+        if cfl > 1.0 {
+            error(
+                "scheme.time_step",
+                format!(
+                    "Δt = {} s gives c₀Δt/h = {cfl:.2} > 1: the acoustic CFL limit is Δt ≤ {:.2e} s",
+                    s.time_step,
+                    scene.smoothing_length() / s.sound_speed
+                ),
+            );
+        }
+    }
     if out.iter().any(Finding::is_error) {
         return out;
     }
@@ -398,6 +420,21 @@ fn warnings(scene: &Scene, top_row_count: u32, out: &mut Vec<Finding>) {
                 0.25 * (h / accel).sqrt()
             ),
         );
+    }
+    if let Some(v) = s.viscosity {
+        // Artificial viscosity acts like ν = α h c₀ / 8 (Monaghan 2005); explicit limit
+        // Δt ≤ 0.125 h²/ν.
+        let nu = v.alpha * h * s.sound_speed / 8.0;
+        if nu > 0.0 && s.time_step > 0.125 * h * h / nu {
+            warn(
+                "scheme.time_step",
+                format!(
+                    "Δt = {} s exceeds the viscous limit 0.125 h²/ν = {:.2e} s (ν = αhc₀/8)",
+                    s.time_step,
+                    0.125 * h * h / nu
+                ),
+            );
+        }
     }
     if let Some(fs) = s.free_surface
         && fs.neighbour_threshold <= top_row_count
