@@ -16,6 +16,7 @@
 //! A user adds a custom system by writing a [`Plugin`] that places systems into the
 //! public sets [`StepSet`] and [`EvalSet`]; see `examples/wall_pressure_probe.rs`.
 
+pub mod checkpoint;
 pub mod cli;
 pub mod clock;
 pub mod diagnostics;

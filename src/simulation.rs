@@ -168,6 +168,35 @@ impl Simulation {
         Ok(())
     }
 
+    /// A hash of every particle's id, position, velocity and density bits: equal hashes mean
+    /// bitwise equal states (for determinism and resume checks).
+    pub fn state_hash(&mut self) -> u64 {
+        use crate::particles::{Density, ParticleId, Position, Velocity};
+        use std::hash::{Hash, Hasher};
+        let mut rows: Vec<(u32, [u64; 5])> = self
+            .world
+            .query::<(&ParticleId, &Position, &Velocity, &Density)>()
+            .iter(&self.world)
+            .map(|(id, p, v, r)| {
+                (
+                    id.0,
+                    [
+                        p.0.x.to_bits(),
+                        p.0.y.to_bits(),
+                        v.0.x.to_bits(),
+                        v.0.y.to_bits(),
+                        r.0.to_bits(),
+                    ],
+                )
+            })
+            .collect();
+        rows.sort_unstable_by_key(|r| r.0);
+        let mut hasher = std::collections::hash_map::DefaultHasher::new();
+        rows.hash(&mut hasher);
+        self.clock().step.hash(&mut hasher);
+        hasher.finish()
+    }
+
     fn status(&self) -> Result<(), Diagnosis> {
         match &self.world.resource::<RunStatus>().failure {
             Some(d) => Err(d.clone()),

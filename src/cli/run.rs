@@ -1,5 +1,6 @@
 //! Running a scene from the command line.
 
+use crate::checkpoint::Checkpoint;
 use crate::output::{McapOutputPlugin, RunMetadata, close_output};
 use crate::scene::{self, Scene};
 use crate::simulation::Simulation;
@@ -34,6 +35,13 @@ pub struct RunArgs {
     /// Do not show the progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Write a checkpoint every SECONDS of simulated time, to the output path with the
+    /// extension .ckpt (atomically: a temporary file, then rename).
+    #[arg(long, value_name = "SECONDS")]
+    pub checkpoint_every: Option<f64>,
+    /// Continue from a checkpoint written by a run of the same scene and overrides.
+    #[arg(long, value_name = "CHECKPOINT")]
+    pub resume: Option<PathBuf>,
 }
 
 /// Loads a scene with its overrides and `--duration`, printing warnings; the error line on
@@ -108,6 +116,28 @@ pub fn run(args: &RunArgs) -> i32 {
             return 2;
         }
     }
+    if let Some(every) = args.checkpoint_every
+        && !(every.is_finite() && every > 0.0)
+    {
+        eprintln!("error: --checkpoint-every {every}: must be positive");
+        return 2;
+    }
+    if let Some(ckpt_path) = &args.resume {
+        let restored = Checkpoint::read(ckpt_path).and_then(|c| {
+            if c.scene_text != text {
+                return Err("written for a different scene or different --set overrides".into());
+            }
+            c.restore(&mut sim)
+        });
+        if let Err(e) = restored {
+            eprintln!("error: {}: {e}", ckpt_path.display());
+            return 2;
+        }
+    }
+    let ckpt_path = out_path.with_extension("ckpt");
+    let mut next_checkpoint = args
+        .checkpoint_every
+        .map(|every| ((sim.clock().time / every).floor() + 1.0) * every);
     let steps = scene.step_count();
     eprintln!(
         "{}: {} particles, h = {:.4} m, Δt = {:e} s, {} steps to t = {} s; systems: {}",
@@ -140,25 +170,37 @@ pub fn run(args: &RunArgs) -> i32 {
     let stop = || interrupted.load(Ordering::Relaxed) || terminated.load(Ordering::Relaxed);
     let start = Instant::now();
     let mut result = sim.initialise();
-    let mut done = 0;
-    while result.is_ok() && done < steps && !stop() {
+    let first_step = sim.clock().step;
+    while result.is_ok() && sim.clock().step < steps && !stop() {
         result = sim.step();
-        done += 1;
+        let done = sim.clock().step;
         if done % 64 == 0 || done == steps {
             bar.set_position(done);
             bar.set_message(format!("{:.3} s", sim.clock().time));
         }
+        if let (Some(at), Some(every), Ok(())) = (next_checkpoint, args.checkpoint_every, &result)
+            && sim.clock().time >= at - 0.5 * scene.scheme.time_step
+        {
+            if let Err(e) = Checkpoint::capture(&mut sim, &text).write(&ckpt_path) {
+                eprintln!(
+                    "warning: {}: checkpoint not written: {e}",
+                    ckpt_path.display()
+                );
+            }
+            next_checkpoint = Some(at + every);
+        }
     }
+    let stepped = sim.clock().step - first_step;
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     let closed = close_output(&mut sim.world);
     let particles = sim.particle_count() as f64;
     println!(
         "{} steps in {:.1} s ({:.0} steps/s, {:.3e} particle-steps/s), t = {:.4} s; output {}",
-        sim.clock().step,
+        stepped,
         wall,
-        sim.clock().step as f64 / wall.max(1e-9),
-        sim.clock().step as f64 * particles / wall.max(1e-9),
+        stepped as f64 / wall.max(1e-9),
+        stepped as f64 * particles / wall.max(1e-9),
         sim.clock().time,
         out_path.display()
     );

@@ -1,0 +1,253 @@
+//! Checkpoints: the complete state of a run at a step boundary, versioned, checksummed and
+//! written atomically (temporary file, then rename), so a long run can be resumed after an
+//! interruption with a bitwise identical continuation.
+//!
+//! What is saved is what the next step reads: every particle's position, velocity, density,
+//! pressure and phase (by particle id), the step and time, the output frame count and the
+//! wall-contact count. Everything else is rebuilt each step (cell order, ghosts, neighbour
+//! lists, pressures from the equation of state). The scene text (after `--set`) is stored
+//! too: a checkpoint only resumes the scene it was written for.
+//!
+//! Layout, little-endian: `SLOSHCKP`, format version (u32), payload length (u64), CRC-32 of
+//! the payload (u32), payload.
+
+use crate::clock::SimClock;
+use crate::diagnostics::RunStatus;
+use crate::math::{Real, Vec2};
+use crate::output::OutputClock;
+use crate::particles::{Density, ParticleId, Phase, Position, Pressure, Velocity};
+use crate::simulation::Simulation;
+use crate::systems::free_slip_walls::WallContacts;
+use std::io::Write;
+use std::path::Path;
+
+const MAGIC: &[u8; 8] = b"SLOSHCKP";
+const VERSION: u32 = 1;
+
+/// One particle's saved state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Saved {
+    pos: Vec2,
+    vel: Vec2,
+    rho: Real,
+    pressure: Real,
+    phase: Phase,
+}
+
+/// A checkpoint in memory.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Checkpoint {
+    /// The scene text the run was built from (after `--set`).
+    pub scene_text: String,
+    /// Steps completed.
+    pub step: u64,
+    /// Simulated time [s].
+    pub time: Real,
+    output_frames: u64,
+    wall_reflections: u64,
+    particles: Vec<Saved>,
+}
+
+impl Checkpoint {
+    /// Captures the state of `sim` (between steps).
+    pub fn capture(sim: &mut Simulation, scene_text: &str) -> Self {
+        let clock = sim.clock().clone();
+        let n = sim.particle_count();
+        let mut particles = vec![
+            Saved {
+                pos: Vec2::ZERO,
+                vel: Vec2::ZERO,
+                rho: 0.0,
+                pressure: 0.0,
+                phase: Phase::Interior,
+            };
+            n
+        ];
+        let mut query = sim.world.query::<(
+            &ParticleId,
+            &Position,
+            &Velocity,
+            &Density,
+            &Pressure,
+            &Phase,
+        )>();
+        for (id, pos, vel, rho, p, phase) in query.iter(&sim.world) {
+            particles[id.0 as usize] = Saved {
+                pos: pos.0,
+                vel: vel.0,
+                rho: rho.0,
+                pressure: p.0,
+                phase: *phase,
+            };
+        }
+        Self {
+            scene_text: scene_text.to_string(),
+            step: clock.step,
+            time: clock.time,
+            output_frames: sim
+                .world
+                .get_resource::<OutputClock>()
+                .map_or(0, |o| o.frames),
+            wall_reflections: sim
+                .world
+                .get_resource::<WallContacts>()
+                .map_or(0, |c| c.total),
+            particles,
+        }
+    }
+
+    /// Puts the saved state into `sim`, built from the same scene. The initialisation pass
+    /// is skipped: the state is already that of the end of a step.
+    pub fn restore(&self, sim: &mut Simulation) -> Result<(), String> {
+        if sim.particle_count() != self.particles.len() {
+            return Err(format!(
+                "the checkpoint holds {} particles, the scene makes {}",
+                self.particles.len(),
+                sim.particle_count()
+            ));
+        }
+        let mut query = sim.world.query::<(
+            &ParticleId,
+            &mut Position,
+            &mut Velocity,
+            &mut Density,
+            &mut Pressure,
+            &mut Phase,
+        )>();
+        for (id, mut pos, mut vel, mut rho, mut p, mut phase) in query.iter_mut(&mut sim.world) {
+            let s = self.particles[id.0 as usize];
+            pos.0 = s.pos;
+            vel.0 = s.vel;
+            rho.0 = s.rho;
+            p.0 = s.pressure;
+            *phase = s.phase;
+        }
+        {
+            let mut clock = sim.world.resource_mut::<SimClock>();
+            clock.step = self.step;
+            clock.time = self.time;
+        }
+        if let Some(mut out) = sim.world.get_resource_mut::<OutputClock>() {
+            out.frames = self.output_frames;
+        }
+        if let Some(mut c) = sim.world.get_resource_mut::<WallContacts>() {
+            c.total = self.wall_reflections;
+        }
+        sim.world.resource_mut::<RunStatus>().initialised = true;
+        Ok(())
+    }
+
+    fn payload(&self) -> Vec<u8> {
+        let mut b = Vec::with_capacity(64 + self.scene_text.len() + self.particles.len() * 49);
+        b.extend_from_slice(&(self.scene_text.len() as u64).to_le_bytes());
+        b.extend_from_slice(self.scene_text.as_bytes());
+        b.extend_from_slice(&self.step.to_le_bytes());
+        b.extend_from_slice(&self.time.to_le_bytes());
+        b.extend_from_slice(&self.output_frames.to_le_bytes());
+        b.extend_from_slice(&self.wall_reflections.to_le_bytes());
+        b.extend_from_slice(&(self.particles.len() as u64).to_le_bytes());
+        for s in &self.particles {
+            for v in [s.pos.x, s.pos.y, s.vel.x, s.vel.y, s.rho, s.pressure] {
+                b.extend_from_slice(&v.to_le_bytes());
+            }
+            b.push(s.phase as u8);
+        }
+        b
+    }
+
+    /// Writes the checkpoint atomically: `path` is either the old file or the complete new one.
+    pub fn write(&self, path: &Path) -> std::io::Result<()> {
+        let payload = self.payload();
+        let tmp = path.with_extension("ckpt.tmp");
+        {
+            let mut f = std::fs::File::create(&tmp)?;
+            f.write_all(MAGIC)?;
+            f.write_all(&VERSION.to_le_bytes())?;
+            f.write_all(&(payload.len() as u64).to_le_bytes())?;
+            f.write_all(&crc32fast::hash(&payload).to_le_bytes())?;
+            f.write_all(&payload)?;
+            f.sync_all()?;
+        }
+        std::fs::rename(&tmp, path)
+    }
+
+    /// Reads a checkpoint; a wrong magic, version, length or checksum is an error saying so.
+    pub fn read(path: &Path) -> Result<Self, String> {
+        let bytes = std::fs::read(path).map_err(|e| format!("cannot read: {e}"))?;
+        if bytes.len() < 24 || &bytes[..8] != MAGIC {
+            return Err("not a slosh-ecs checkpoint".into());
+        }
+        let version = u32::from_le_bytes(bytes[8..12].try_into().unwrap());
+        if version != VERSION {
+            return Err(format!(
+                "checkpoint format version {version}, this build reads {VERSION}"
+            ));
+        }
+        let len = u64::from_le_bytes(bytes[12..20].try_into().unwrap()) as usize;
+        let crc = u32::from_le_bytes(bytes[20..24].try_into().unwrap());
+        let payload = &bytes[24..];
+        if payload.len() != len {
+            return Err(format!(
+                "truncated or padded: {} payload bytes, the header says {len}",
+                payload.len()
+            ));
+        }
+        if crc32fast::hash(payload) != crc {
+            return Err("corrupt: the checksum does not match".into());
+        }
+        let mut r = Reader { b: payload, at: 0 };
+        let text_len = r.u64()? as usize;
+        let scene_text = String::from_utf8(r.take(text_len)?.to_vec())
+            .map_err(|_| "corrupt: the scene text is not UTF-8".to_string())?;
+        let step = r.u64()?;
+        let time = r.f64()?;
+        let output_frames = r.u64()?;
+        let wall_reflections = r.u64()?;
+        let n = r.u64()? as usize;
+        let mut particles = Vec::with_capacity(n.min(payload.len() / 49));
+        for _ in 0..n {
+            let v: Vec<Real> = (0..6).map(|_| r.f64()).collect::<Result<_, _>>()?;
+            let phase = match r.take(1)?[0] {
+                0 => Phase::Interior,
+                1 => Phase::FreeSurface,
+                p => return Err(format!("corrupt: unknown phase {p}")),
+            };
+            particles.push(Saved {
+                pos: Vec2::new(v[0], v[1]),
+                vel: Vec2::new(v[2], v[3]),
+                rho: v[4],
+                pressure: v[5],
+                phase,
+            });
+        }
+        Ok(Self {
+            scene_text,
+            step,
+            time,
+            output_frames,
+            wall_reflections,
+            particles,
+        })
+    }
+}
+
+struct Reader<'a> {
+    b: &'a [u8],
+    at: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
+        let end = self.at.checked_add(n).filter(|&e| e <= self.b.len());
+        let end = end.ok_or_else(|| "corrupt: the payload ends early".to_string())?;
+        let s = &self.b[self.at..end];
+        self.at = end;
+        Ok(s)
+    }
+    fn u64(&mut self) -> Result<u64, String> {
+        Ok(u64::from_le_bytes(self.take(8)?.try_into().unwrap()))
+    }
+    fn f64(&mut self) -> Result<f64, String> {
+        Ok(f64::from_le_bytes(self.take(8)?.try_into().unwrap()))
+    }
+}

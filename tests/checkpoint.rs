@@ -1,0 +1,120 @@
+//! Checkpoints: a resumed run is bitwise identical to an uninterrupted one; a corrupt or
+//! mismatched checkpoint is an error that says so.
+
+use slosh_ecs::checkpoint::Checkpoint;
+use slosh_ecs::prelude::*;
+use std::process::Command;
+
+mod common;
+
+#[test]
+fn resumed_run_is_bitwise_identical() {
+    let scene = common::scene(
+        "case1.ron",
+        &["fluid.spacing=0.03", "scheme.time_step=4e-4"],
+    );
+    let dir = common::temp_dir("checkpoint_lib");
+    let path = dir.join("a.ckpt");
+    let mut straight = Simulation::from_scene(&scene);
+    straight.run_steps(150).unwrap();
+    Checkpoint::capture(&mut straight, "scene")
+        .write(&path)
+        .unwrap();
+    straight.run_steps(150).unwrap();
+
+    let ckpt = Checkpoint::read(&path).unwrap();
+    assert_eq!(ckpt.step, 150);
+    let mut resumed = Simulation::from_scene(&scene);
+    ckpt.restore(&mut resumed).unwrap();
+    resumed.run_steps(150).unwrap();
+    assert_eq!(resumed.clock().step, 300);
+    assert_eq!(straight.state_hash(), resumed.state_hash());
+}
+
+fn slosh(args: &[&str]) -> (i32, String) {
+    let out = Command::new(common::binary())
+        .args(args)
+        .current_dir(common::root())
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn command_line_checkpoint_resume_and_bad_checkpoints() {
+    let dir = common::temp_dir("checkpoint_cli");
+    let full = dir.join("full.mcap");
+    let part = dir.join("part.mcap");
+    let rest = dir.join("rest.mcap");
+    let sets = [
+        "--set",
+        "fluid.spacing=0.03",
+        "--set",
+        "scheme.time_step=4e-4",
+        "--quiet",
+    ];
+    let run = |out: &std::path::Path, extra: &[&str]| {
+        let mut a = vec!["scenes/case1.ron", "--out", out.to_str().unwrap()];
+        a.extend_from_slice(&sets);
+        a.extend_from_slice(extra);
+        slosh(&a)
+    };
+    assert_eq!(run(&full, &["--duration", "0.4"]).0, 0);
+    assert_eq!(
+        run(&part, &["--duration", "0.2", "--checkpoint-every", "0.1"]).0,
+        0
+    );
+    let ckpt = part.with_extension("ckpt");
+    assert!(ckpt.exists());
+    let (code, err) = run(
+        &rest,
+        &["--duration", "0.4", "--resume", ckpt.to_str().unwrap()],
+    );
+    assert_eq!(code, 0, "{err}");
+    // The last /stats message of the resumed run equals the uninterrupted one's.
+    let last_stats = |p: &std::path::Path| {
+        let bytes = std::fs::read(p).unwrap();
+        mcap::MessageStream::new(&bytes)
+            .unwrap()
+            .filter_map(Result::ok)
+            .filter(|m| m.channel.topic == "/stats")
+            .last()
+            .map(|m| m.data.to_vec())
+            .unwrap()
+    };
+    assert_eq!(last_stats(&full), last_stats(&rest));
+
+    // A different scene is refused.
+    let mut a = vec![
+        "scenes/case1.ron",
+        "--out",
+        rest.to_str().unwrap(),
+        "--set",
+        "fluid.spacing=0.04",
+    ];
+    a.extend_from_slice(&[
+        "--set",
+        "scheme.time_step=4e-4",
+        "--resume",
+        ckpt.to_str().unwrap(),
+    ]);
+    let (code, err) = slosh(&a);
+    assert_eq!(code, 2);
+    assert!(err.contains("different scene"), "{err}");
+    // A corrupt one too.
+    let mut bytes = std::fs::read(&ckpt).unwrap();
+    let k = bytes.len() / 2;
+    bytes[k] ^= 0xff;
+    let bad = dir.join("bad.ckpt");
+    std::fs::write(&bad, &bytes).unwrap();
+    let (code, err) = run(&rest, &["--resume", bad.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("checksum"), "{err}");
+    std::fs::write(&bad, &bytes[..100]).unwrap();
+    let (code, err) = run(&rest, &["--resume", bad.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("truncated"), "{err}");
+}
