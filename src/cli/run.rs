@@ -174,7 +174,7 @@ pub fn run(args: &RunArgs) -> i32 {
     while result.is_ok() && sim.clock().step < steps && !stop() {
         result = sim.step();
         let done = sim.clock().step;
-        if done % 64 == 0 || done == steps {
+        if done.is_multiple_of(64) || done == steps {
             bar.set_position(done);
             bar.set_message(format!("{:.3} s", sim.clock().time));
         }
