@@ -170,8 +170,13 @@ fn bad_overrides_exit_2() {
 }
 
 #[test]
-fn sigint_closes_a_readable_file_and_exits_130() {
-    let dir = common::temp_dir("cli_sigint");
+fn sigint_and_sigterm_close_a_readable_file() {
+    stop_with_signal("INT", 130);
+    stop_with_signal("TERM", 143);
+}
+
+fn stop_with_signal(signal: &str, expected_code: i32) {
+    let dir = common::temp_dir(&format!("cli_sig{signal}"));
     let file = dir.join("int.mcap");
     let child = Command::new(common::binary())
         .args([
@@ -192,14 +197,14 @@ fn sigint_closes_a_readable_file_and_exits_130() {
     // Wait until at least one output frame beyond t = 0 has been written.
     std::thread::sleep(std::time::Duration::from_millis(1500));
     let status = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([&format!("-{signal}"), &child.id().to_string()])
         .status()
         .unwrap();
     assert!(status.success());
     let out = child.wait_with_output().unwrap();
     assert_eq!(
         out.status.code(),
-        Some(130),
+        Some(expected_code),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
