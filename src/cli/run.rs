@@ -195,6 +195,7 @@ pub fn run(args: &RunArgs) -> i32 {
     let wall = start.elapsed().as_secs_f64();
     let closed = close_output(&mut sim.world);
     let particles = sim.particle_count() as f64;
+    let file_bytes = std::fs::metadata(&out_path).map_or(0, |m| m.len());
     println!(
         "{} steps in {:.1} s ({:.0} steps/s, {:.3e} particle-steps/s), t = {:.4} s; output {}",
         stepped,
@@ -204,6 +205,14 @@ pub fn run(args: &RunArgs) -> i32 {
         sim.clock().time,
         out_path.display()
     );
+    if let Ok(seconds) = &closed {
+        println!(
+            "output: {:.2} MB ({:.3} MB per simulated second), {:.1} % of the wall time",
+            file_bytes as f64 * 1e-6,
+            file_bytes as f64 * 1e-6 / sim.clock().time.max(1e-9),
+            100.0 * seconds / wall.max(1e-9)
+        );
+    }
     if let Err(e) = closed {
         eprintln!(
             "error: {}: closing the output file: {e}",
@@ -246,6 +255,7 @@ fn run_metadata(
         "program".into(),
         format!("slosh-ecs {}", env!("CARGO_PKG_VERSION")),
     );
+    m.insert("git_revision".into(), env!("SLOSH_GIT_REVISION").into());
     m.insert("scene_path".into(), path.display().to_string());
     m.insert("scene".into(), text.to_string());
     m.insert("plugins".into(), sim.plugins().join(", "));
@@ -256,6 +266,12 @@ fn run_metadata(
         scene.smoothing_length().to_string(),
     );
     m.insert("time_step".into(), scene.scheme.time_step.to_string());
+    m.insert("sound_speed".into(), scene.scheme.sound_speed.to_string());
+    m.insert("spacing".into(), scene.fluid.spacing.to_string());
+    m.insert(
+        "log_time".into(),
+        "simulated time in nanoseconds from t = 0 (epoch 1970-01-01 in players)".into(),
+    );
     m.insert(
         "start_time_unix_s".into(),
         std::time::SystemTime::now()

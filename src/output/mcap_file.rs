@@ -5,6 +5,8 @@
 //! * `/particles` — `foxglove.PointCloud` in frame `tank`: packed little-endian `x`, `y`,
 //!   `vx`, `vy`, `pressure`, `density` (float32) and `phase` (uint8, 0 interior, 1 free surface).
 //! * `/tf` — `foxglove.FrameTransform` `world` → `tank`, translation = tank displacement.
+//! * `/tank/walls` — `foxglove.SceneUpdate`: the tank outline (floor, walls, roof) in frame
+//!   `tank`, frame-locked, re-sent with every frame so that seeking always finds it.
 //! * `/probes/<name>` — JSON `slosh.ElevationProbe`: `elevation` [m above the still level],
 //!   `x`, `surface_particles`, `time`.
 //! * `/stats` — JSON `slosh.RunStats`: see [`RunStats`].
@@ -27,7 +29,8 @@ use crate::tank::{Tank, TankKinematics};
 use bevy_ecs::prelude::*;
 use foxglove::messages::packed_element_field::NumericType;
 use foxglove::messages::{
-    FrameTransform, PackedElementField, PointCloud, Pose, Quaternion, Vector3,
+    Color, FrameTransform, LinePrimitive, PackedElementField, Point3, PointCloud, Pose, Quaternion,
+    SceneEntity, SceneUpdate, Vector3,
 };
 use foxglove::{
     Channel, ChannelBuilder, Context, McapWriteOptions, McapWriter, McapWriterHandle,
@@ -121,11 +124,14 @@ pub struct McapOutput {
     handle: Option<McapWriterHandle<BufWriter<File>>>,
     particles: Channel<PointCloud>,
     tf: Channel<FrameTransform>,
+    walls: Channel<SceneUpdate>,
     stats: Arc<RawChannel>,
     probes: Vec<Arc<RawChannel>>,
     probe_topics_made: bool,
     context: Arc<Context>,
     buffer: Vec<u8>,
+    /// Wall time spent in output so far [s].
+    seconds: f64,
 }
 
 impl McapOutput {
@@ -151,17 +157,22 @@ impl McapOutput {
         let tf = ChannelBuilder::new("/tf")
             .context(&context)
             .build::<FrameTransform>();
+        let walls = ChannelBuilder::new("/tank/walls")
+            .context(&context)
+            .build::<SceneUpdate>();
         let stats = json_channel(&context, "/stats", "slosh.RunStats", STATS_SCHEMA)?;
         Ok(Self {
             path: path.to_path_buf(),
             handle: Some(handle),
             particles,
             tf,
+            walls,
             stats,
             probes: Vec::new(),
             probe_topics_made: false,
             context,
             buffer: Vec::new(),
+            seconds: 0.0,
         })
     }
 
@@ -188,11 +199,62 @@ fn json_channel(
         .map_err(std::io::Error::other)
 }
 
-/// Closes the run's MCAP file, if the simulation has one; a no-op otherwise.
-pub fn close_output(world: &mut World) -> std::io::Result<()> {
+/// Closes the run's MCAP file, if the simulation has one, and returns the wall time spent
+/// writing output [s] (0 without a file).
+pub fn close_output(world: &mut World) -> std::io::Result<f64> {
     match world.get_resource_mut::<McapOutput>() {
-        Some(mut out) => out.close(),
-        None => Ok(()),
+        Some(mut out) => {
+            let started = std::time::Instant::now();
+            out.close()?;
+            out.seconds += started.elapsed().as_secs_f64();
+            Ok(out.seconds)
+        }
+        None => Ok(0.0),
+    }
+}
+
+fn timestamp(log_time: u64) -> foxglove::messages::Timestamp {
+    foxglove::messages::Timestamp::new(
+        (log_time / 1_000_000_000) as u32,
+        (log_time % 1_000_000_000) as u32,
+    )
+}
+
+/// The tank outline as one closed line in the tank frame (x horizontal, y vertical).
+fn tank_outline(tank: &Tank, stamp: foxglove::messages::Timestamp) -> SceneUpdate {
+    let corner = |x: Real, y: Real| Point3 { x, y, z: 0.0 };
+    let (l, r, h) = (tank.left(), tank.right(), tank.height);
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![SceneEntity {
+            timestamp: Some(stamp),
+            frame_id: "tank".to_string(),
+            id: "tank".to_string(),
+            frame_locked: true,
+            lines: vec![LinePrimitive {
+                r#type: foxglove::messages::line_primitive::Type::LineLoop as i32,
+                pose: Some(Pose {
+                    position: Some(Vector3::default()),
+                    orientation: Some(Quaternion {
+                        x: 0.0,
+                        y: 0.0,
+                        z: 0.0,
+                        w: 1.0,
+                    }),
+                }),
+                thickness: 3.0,
+                scale_invariant: true,
+                points: vec![corner(l, 0.0), corner(r, 0.0), corner(r, h), corner(l, h)],
+                color: Some(Color {
+                    r: 0.85,
+                    g: 0.85,
+                    b: 0.85,
+                    a: 1.0,
+                }),
+                ..LinePrimitive::default()
+            }],
+            ..SceneEntity::default()
+        }],
     }
 }
 
@@ -223,6 +285,7 @@ pub fn write_frame(
         &Phase,
     )>,
 ) {
+    let started = std::time::Instant::now();
     let out = &mut *out;
     let t = clock.time;
     let log_time = nanos(t);
@@ -245,10 +308,7 @@ pub fn write_frame(
             r#type: ty as i32,
         };
         let cloud = PointCloud {
-            timestamp: Some(foxglove::messages::Timestamp::new(
-                (log_time / 1_000_000_000) as u32,
-                (log_time % 1_000_000_000) as u32,
-            )),
+            timestamp: Some(timestamp(log_time)),
             frame_id: "tank".to_string(),
             pose: Some(Pose {
                 position: Some(Vector3::default()),
@@ -274,10 +334,7 @@ pub fn write_frame(
         out.particles.log_with_time(&cloud, log_time);
     }
     let transform = FrameTransform {
-        timestamp: Some(foxglove::messages::Timestamp::new(
-            (log_time / 1_000_000_000) as u32,
-            (log_time % 1_000_000_000) as u32,
-        )),
+        timestamp: Some(timestamp(log_time)),
         parent_frame_id: "world".to_string(),
         child_frame_id: "tank".to_string(),
         translation: Some(Vector3 {
@@ -293,6 +350,8 @@ pub fn write_frame(
         }),
     };
     out.tf.log_with_time(&transform, log_time);
+    out.walls
+        .log_with_time(&tank_outline(&tank, timestamp(log_time)), log_time);
     if let Some(probes) = probes {
         if !out.probe_topics_made {
             for spec in &probes.probes {
@@ -338,4 +397,5 @@ pub fn write_frame(
     {
         eprintln!("warning: flushing {}: {e}", out.path.display());
     }
+    out.seconds += started.elapsed().as_secs_f64();
 }

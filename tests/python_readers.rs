@@ -1,0 +1,92 @@
+//! A second, independent implementation decodes every message: the official Python MCAP
+//! readers (`mcap`, `mcap-protobuf-support`, `foxglove-schemas-protobuf` from PyPI),
+//! installed into a virtual environment under target/ on first use.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+mod common;
+
+fn python_env() -> PathBuf {
+    let venv = common::root().join("target").join("python-readers");
+    let python = venv.join("bin").join("python");
+    if !python.exists() {
+        let ok = Command::new("python3")
+            .args(["-m", "venv", venv.to_str().unwrap()])
+            .status()
+            .is_ok_and(|s| s.success());
+        assert!(ok, "python3 -m venv failed");
+    }
+    let have = Command::new(&python)
+        .args([
+            "-c",
+            "import mcap, mcap_protobuf, foxglove_schemas_protobuf",
+        ])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !have {
+        let ok = Command::new(&python)
+            .args([
+                "-m",
+                "pip",
+                "install",
+                "--quiet",
+                "mcap==1.6.0",
+                "mcap-protobuf-support==0.6.0",
+                "foxglove-schemas-protobuf==0.4.0",
+            ])
+            .status()
+            .is_ok_and(|s| s.success());
+        assert!(ok, "pip install of the MCAP readers failed");
+    }
+    python
+}
+
+#[test]
+fn python_readers_decode_every_message() {
+    let dir = common::temp_dir("python_readers");
+    let file = dir.join("run.mcap");
+    let status = Command::new(common::binary())
+        .args([
+            "scenes/case1.ron",
+            "--out",
+            file.to_str().unwrap(),
+            "--duration",
+            "0.2",
+            "--set",
+            "fluid.spacing=0.03",
+            "--set",
+            "scheme.time_step=4e-4",
+            "--quiet",
+        ])
+        .current_dir(common::root())
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let out = Command::new(python_env())
+        .arg(common::root().join("tests/python/read_mcap.py"))
+        .arg(&file)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    for topic in ["/particles", "/tf", "/tank/walls", "/probes/left", "/stats"] {
+        assert_eq!(report["counts"][topic], 3, "{topic}: {report}");
+    }
+    assert_eq!(report["points"], 580);
+    let fields: Vec<String> = report["fields"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f[0].as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(
+        fields,
+        ["x", "y", "vx", "vy", "pressure", "density", "phase"]
+    );
+}
