@@ -39,6 +39,10 @@ pub struct RunArgs {
     /// extension .ckpt (atomically: a temporary file, then rename).
     #[arg(long, value_name = "SECONDS")]
     pub checkpoint_every: Option<f64>,
+    /// Serve the run live to Foxglove over WebSocket (protocol foxglove.sdk.v1), with the
+    /// same channels as the file [default address: 127.0.0.1:8765].
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8765")]
+    pub live: Option<String>,
     /// Continue from a checkpoint written by a run of the same scene and overrides.
     #[arg(long, value_name = "CHECKPOINT")]
     pub resume: Option<PathBuf>,
@@ -104,8 +108,11 @@ pub fn run(args: &RunArgs) -> i32 {
     });
     let mut sim = Simulation::from_scene(&scene);
     let metadata = run_metadata(&scene_path, &text, &scene, &sim, threads);
-    match McapOutputPlugin::create(&out_path, metadata) {
+    match McapOutputPlugin::create_with_live(&out_path, metadata, args.live.as_deref()) {
         Ok(plugin) => {
+            if let Some(addr) = &args.live {
+                eprintln!("live view: open Foxglove and connect to ws://{addr}");
+            }
             sim.add_plugin(plugin);
         }
         Err(e) => {

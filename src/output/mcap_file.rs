@@ -13,6 +13,9 @@
 //!
 //! Log time is simulated time, in nanoseconds from an epoch at t = 0 (a run has no
 //! meaningful wall-clock epoch, and playback then shows simulated seconds directly).
+//!
+//! With a live address the same channels are also served by the SDK's Foxglove WebSocket
+//! server (protocol `foxglove.sdk.v1`) while the run goes on.
 
 use super::{OutputClock, RunStats, output_due};
 use crate::clock::SimClock;
@@ -34,7 +37,7 @@ use foxglove::messages::{
 };
 use foxglove::{
     Channel, ChannelBuilder, Context, McapWriteOptions, McapWriter, McapWriterHandle,
-    PartialMetadata, RawChannel, Schema,
+    PartialMetadata, RawChannel, Schema, WebSocketServerHandle,
 };
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -88,7 +91,17 @@ impl McapOutputPlugin {
     /// Creates (or truncates) `path` and writes the run metadata. The directory is created
     /// if missing.
     pub fn create(path: &Path, metadata: RunMetadata) -> std::io::Result<Self> {
-        let output = McapOutput::create(path, metadata)?;
+        Self::create_with_live(path, metadata, None)
+    }
+
+    /// As [`Self::create`], and serves the channels live on `live` (`host:port`) with the
+    /// Foxglove WebSocket server.
+    pub fn create_with_live(
+        path: &Path,
+        metadata: RunMetadata,
+        live: Option<&str>,
+    ) -> std::io::Result<Self> {
+        let output = McapOutput::create(path, metadata, live)?;
         Ok(Self {
             writer: std::sync::Mutex::new(Some(output)),
         })
@@ -132,10 +145,11 @@ pub struct McapOutput {
     buffer: Vec<u8>,
     /// Wall time spent in output so far [s].
     seconds: f64,
+    live: Option<WebSocketServerHandle>,
 }
 
 impl McapOutput {
-    fn create(path: &Path, metadata: RunMetadata) -> std::io::Result<Self> {
+    fn create(path: &Path, metadata: RunMetadata, live: Option<&str>) -> std::io::Result<Self> {
         if let Some(dir) = path.parent()
             && !dir.as_os_str().is_empty()
         {
@@ -161,6 +175,27 @@ impl McapOutput {
             .context(&context)
             .build::<SceneUpdate>();
         let stats = json_channel(&context, "/stats", "slosh.RunStats", STATS_SCHEMA)?;
+        let live = match live {
+            Some(addr) => {
+                let (host, port) = addr
+                    .rsplit_once(':')
+                    .and_then(|(h, p)| Some((h, p.parse::<u16>().ok()?)))
+                    .ok_or_else(|| {
+                        std::io::Error::new(
+                            std::io::ErrorKind::InvalidInput,
+                            format!("--live {addr}: expected HOST:PORT"),
+                        )
+                    })?;
+                let server = context
+                    .websocket_server()
+                    .name("slosh-ecs")
+                    .bind(host, port)
+                    .start_blocking()
+                    .map_err(std::io::Error::other)?;
+                Some(server)
+            }
+            None => None,
+        };
         Ok(Self {
             path: path.to_path_buf(),
             handle: Some(handle),
@@ -173,11 +208,15 @@ impl McapOutput {
             context,
             buffer: Vec::new(),
             seconds: 0.0,
+            live,
         })
     }
 
-    /// Finishes the file: last chunk, summary, footer. Idempotent.
+    /// Finishes the file: last chunk, summary, footer; stops the live server. Idempotent.
     pub fn close(&mut self) -> std::io::Result<()> {
+        if let Some(server) = self.live.take() {
+            server.stop().wait_blocking();
+        }
         match self.handle.take() {
             Some(h) => h.close().map(|_| ()).map_err(std::io::Error::other),
             None => Ok(()),
@@ -350,6 +389,9 @@ pub fn write_frame(
         }),
     };
     out.tf.log_with_time(&transform, log_time);
+    if let Some(server) = &out.live {
+        server.broadcast_time(log_time);
+    }
     out.walls
         .log_with_time(&tank_outline(&tank, timestamp(log_time)), log_time);
     if let Some(probes) = probes {
