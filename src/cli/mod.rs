@@ -7,7 +7,7 @@ mod run;
 
 pub use export::export;
 pub use inspect::inspect;
-pub use run::{RunArgs, configure_threads, load_scene, run};
+pub use run::{RunArgs, load_scene, run, thread_pool};
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;

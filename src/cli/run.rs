@@ -69,30 +69,33 @@ pub fn load_scene(
     Ok((scene, loaded.text))
 }
 
-/// Sets the size of the one rayon pool.
-pub fn configure_threads(threads: Option<usize>) -> Result<usize, String> {
+/// The one rayon pool of a run, `threads` workers (all cores by default). The run executes
+/// inside it, so that every parallel loop starts from a worker thread: started from outside,
+/// rayon's global job injector allocates a block every 63 jobs, i.e. every few steps.
+pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, String> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(n) = threads {
         if n == 0 {
             return Err("--threads 0: must be at least 1".into());
         }
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()
-            .map_err(|e| format!("--threads {n}: {e}"))?;
+        builder = builder.num_threads(n);
     }
-    Ok(rayon::current_num_threads())
+    builder.build().map_err(|e| format!("thread pool: {e}"))
 }
 
 /// Runs a scene; returns the exit code.
 pub fn run(args: &RunArgs) -> i32 {
-    let scene_path = args.scene.clone().expect("clap requires the scene");
-    let threads = match configure_threads(args.threads) {
-        Ok(n) => n,
+    match thread_pool(args.threads) {
+        Ok(pool) => pool.install(|| run_in_pool(args, rayon::current_num_threads())),
         Err(e) => {
             eprintln!("error: {e}");
-            return 2;
+            2
         }
-    };
+    }
+}
+
+fn run_in_pool(args: &RunArgs, threads: usize) -> i32 {
+    let scene_path = args.scene.clone().expect("clap requires the scene");
     let (scene, text) = match load_scene(&scene_path, &args.set, args.duration) {
         Ok(s) => s,
         Err(e) => {

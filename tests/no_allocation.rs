@@ -1,0 +1,54 @@
+//! The steady-state step loop does not allocate: a counting global allocator sees no
+//! allocation over 200 steps after a warm-up (buffers reach their final capacity in the
+//! first steps and are reused).
+
+use slosh_ecs::prelude::*;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+mod common;
+
+struct Counting;
+
+static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn steady_steps_do_not_allocate() {
+    // The full paper scheme (all corrections, probe) at a coarse spacing.
+    // Run inside the pool, as the command line does: parallel loops started from a worker
+    // thread use its own deque; started from outside, rayon's global injector allocates a
+    // block every 63 jobs.
+    let scene = common::scene(
+        "case1.ron",
+        &["fluid.spacing=0.03", "scheme.time_step=4e-4"],
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let during = pool.install(|| {
+        let mut sim = Simulation::from_scene(&scene);
+        sim.run_steps(50).unwrap();
+        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        sim.run_steps(200).unwrap();
+        ALLOCATIONS.load(Ordering::Relaxed) - before
+    });
+    assert_eq!(during, 0, "{during} allocations in 200 steady steps");
+}
