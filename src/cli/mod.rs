@@ -1,10 +1,12 @@
 //! The command line: `slosh-ecs SCENE.ron [--out FILE.mcap] [--duration S] [--threads N]
 //! [--set PATH=VALUE]...`.
 
+mod bench;
 mod export;
 mod inspect;
 mod run;
 
+pub use bench::{BenchArgs, bench, peak_rss_bytes};
 pub use export::export;
 pub use inspect::inspect;
 pub use run::{RunArgs, load_scene, run, thread_pool};
@@ -38,6 +40,8 @@ pub enum Command {
         /// The MCAP file.
         file: PathBuf,
     },
+    /// Time a scene's full step without output; prints one line of JSON.
+    Bench(BenchArgs),
     /// Write one JSON topic (a probe, /stats) of an MCAP file as CSV.
     Export {
         /// The MCAP file.
@@ -61,6 +65,7 @@ pub fn main() -> i32 {
     match cli.command {
         None => run(&cli.run),
         Some(Command::Inspect { file }) => inspect(&file),
+        Some(Command::Bench(args)) => bench(&args),
         Some(Command::Export {
             file,
             topic,

@@ -187,6 +187,15 @@ impl NeighbourGrid {
         }
     }
 
+    /// Entries in this step's neighbour lists (pairs within support + skin).
+    pub fn listed_pairs(&self) -> usize {
+        self.fluid_len
+            .iter()
+            .chain(&self.ghost_len)
+            .map(|&n| n as usize)
+            .sum()
+    }
+
     /// Calls `f(view, j, r_ij, r)` for every fluid particle and every ghost j within the
     /// support of store slot `i` at its current position `p`, with 0 < r < support. `view`
     /// is `fluid` or `ghosts`, whichever j belongs to, so the pair body is written once.

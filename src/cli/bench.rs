@@ -1,0 +1,111 @@
+//! `slosh-ecs bench [SCENE] [--steps N] [--threads N] [--scale K]`: the full step of a scene
+//! without output, timed after a warm-up; one line of JSON.
+
+use super::load_scene;
+use crate::neighbours::NeighbourGrid;
+use crate::particles::{GhostParticles, ParticleStore};
+use crate::simulation::Simulation;
+use clap::Args;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `bench`.
+#[derive(Args, Debug, Clone)]
+pub struct BenchArgs {
+    /// The scene [default: scenes/case1.ron].
+    #[arg(default_value = "scenes/case1.ron")]
+    pub scene: PathBuf,
+    /// Timed steps.
+    #[arg(long, default_value_t = 500)]
+    pub steps: u64,
+    /// Warm-up steps before timing.
+    #[arg(long, default_value_t = 20)]
+    pub warmup: u64,
+    /// Worker threads [default: all cores].
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Make the same tank K times finer: spacing and Δt divided by K (K² particles).
+    #[arg(long, default_value_t = 1.0)]
+    pub scale: f64,
+    /// Override a scene field, as for a run.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// Peak resident set size of this process [bytes] (Linux; 0 elsewhere).
+pub fn peak_rss_bytes() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|kb| kb.parse::<u64>().ok())
+        })
+        .map_or(0, |kb| kb * 1024)
+}
+
+/// Runs the benchmark; returns the exit code.
+pub fn bench(args: &BenchArgs) -> i32 {
+    let pool = match super::thread_pool(args.threads) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return 2;
+        }
+    };
+    if !(args.scale.is_finite() && args.scale > 0.0) {
+        eprintln!("error: --scale {}: must be positive", args.scale);
+        return 2;
+    }
+    let (mut scene, _) = match load_scene(&args.scene, &args.set, None) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return 2;
+        }
+    };
+    scene.fluid.spacing /= args.scale;
+    scene.scheme.time_step /= args.scale;
+    pool.install(|| {
+        let mut sim = Simulation::from_scene(&scene);
+        if let Err(d) = sim.run_steps(args.warmup) {
+            eprintln!("error: the warm-up failed at {d}");
+            return 1;
+        }
+        let start = Instant::now();
+        if let Err(d) = sim.run_steps(args.steps) {
+            eprintln!("error: the run failed at {d}");
+            return 1;
+        }
+        let wall = start.elapsed().as_secs_f64();
+        let particles = sim.particle_count() as f64;
+        let ghosts = sim.world.resource::<GhostParticles>().len();
+        // Neighbours inside the support per step, summed over particles (fluid and ghost
+        // neighbours); each is evaluated twice per step by the predictor-corrector.
+        let store = sim.world.resource::<ParticleStore>();
+        let pairs: u64 = if store.neighbour_count.iter().any(|&c| c > 0) {
+            store.neighbour_count.iter().map(|&c| u64::from(c)).sum()
+        } else {
+            sim.world.resource::<NeighbourGrid>().listed_pairs() as u64
+        };
+        let steps = args.steps as f64;
+        let json = serde_json::json!({
+            "scene": args.scene.display().to_string(),
+            "scale": args.scale,
+            "particles": sim.particle_count(),
+            "ghosts": ghosts,
+            "neighbours_per_particle": pairs as f64 / particles,
+            "steps": args.steps,
+            "wall_s": wall,
+            "steps_per_s": steps / wall,
+            "particle_steps_per_s": steps * particles / wall,
+            "pair_evaluations_per_s": 2.0 * pairs as f64 * steps / wall,
+            "threads": rayon::current_num_threads(),
+            "peak_rss_bytes": peak_rss_bytes(),
+            "bytes_per_particle": peak_rss_bytes() as f64 / particles,
+        });
+        println!("{json}");
+        0
+    })
+}
