@@ -274,3 +274,36 @@ fn failing_runs_diagnose_and_keep_their_output() {
         &["the run failed at step", "particle", "likely cause"],
     );
 }
+
+#[test]
+fn bench_prints_one_json_line_with_the_contract_fields() {
+    let (code, stdout, stderr) = run(&[
+        "bench",
+        "scenes/case1.ron",
+        "--steps",
+        "5",
+        "--warmup",
+        "1",
+        "--scale",
+        "0.4",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines.len(), 1, "{stdout}");
+    let v: serde_json::Value = serde_json::from_str(lines[0]).unwrap();
+    for field in [
+        "particles",
+        "ghosts",
+        "steps",
+        "wall_s",
+        "steps_per_s",
+        "particle_steps_per_s",
+        "pair_evaluations_per_s",
+        "threads",
+        "peak_rss_bytes",
+    ] {
+        assert!(v[field].is_number(), "{field} missing in {v}");
+    }
+    assert_eq!(v["steps"], 5);
+    assert!(v["particles"].as_u64().unwrap() > 100);
+}
