@@ -57,10 +57,11 @@ pub fn continuity_momentum(
     let h = kernel.h();
     let theta_h2 = viscosity.theta * h * h;
     let alpha = viscosity.alpha;
-    let (view, acc, drho) = store.fields_and_rates();
+    let (view, out) = store.split();
     let ghost_view = ghosts.fields();
-    acc.par_iter_mut()
-        .zip(drho.par_iter_mut())
+    out.acc
+        .par_iter_mut()
+        .zip(out.drho.par_iter_mut())
         .enumerate()
         .with_min_len(64)
         .for_each(|(i, (acc_i, drho_i))| {

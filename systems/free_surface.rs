@@ -59,33 +59,11 @@ pub fn detect_free_surface(
 ) {
     let threshold = settings.threshold;
     let rho0 = fluid.rest_density;
-    let ParticleStore {
-        pos,
-        vel,
-        rho,
-        mass,
-        pressure,
-        sound_speed,
-        pressure_term,
-        volume,
-        phase,
-        neighbour_count,
-        ..
-    } = &mut *store;
-    let view = crate::particles::FieldView {
-        pos,
-        vel,
-        rho,
-        mass,
-        pressure,
-        sound_speed,
-        pressure_term,
-        volume,
-    };
+    let (view, out) = store.split();
     let ghost_view = ghosts.fields();
-    neighbour_count
+    out.neighbour_count
         .par_iter_mut()
-        .zip(phase.par_iter_mut())
+        .zip(out.phase.par_iter_mut())
         .enumerate()
         .with_min_len(64)
         .for_each(|(i, (count, phase))| {
@@ -101,6 +79,7 @@ pub fn detect_free_surface(
     if settings.pressure == SurfacePressure::EquationOfState {
         return;
     }
+    let ParticleStore { rho, phase, .. } = &mut *store;
     rho.par_iter_mut()
         .zip(phase.par_iter())
         .filter(|(_, p)| **p == Phase::FreeSurface)

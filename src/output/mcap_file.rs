@@ -252,6 +252,18 @@ pub fn close_output(world: &mut World) -> std::io::Result<f64> {
     }
 }
 
+fn identity_pose() -> Pose {
+    Pose {
+        position: Some(Vector3::default()),
+        orientation: Some(Quaternion {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            w: 1.0,
+        }),
+    }
+}
+
 fn timestamp(log_time: u64) -> foxglove::messages::Timestamp {
     foxglove::messages::Timestamp::new(
         (log_time / 1_000_000_000) as u32,
@@ -272,15 +284,7 @@ fn tank_outline(tank: &Tank, stamp: foxglove::messages::Timestamp) -> SceneUpdat
             frame_locked: true,
             lines: vec![LinePrimitive {
                 r#type: foxglove::messages::line_primitive::Type::LineLoop as i32,
-                pose: Some(Pose {
-                    position: Some(Vector3::default()),
-                    orientation: Some(Quaternion {
-                        x: 0.0,
-                        y: 0.0,
-                        z: 0.0,
-                        w: 1.0,
-                    }),
-                }),
+                pose: Some(identity_pose()),
                 thickness: 3.0,
                 scale_invariant: true,
                 points: vec![corner(l, 0.0), corner(r, 0.0), corner(r, h), corner(l, h)],
@@ -349,15 +353,7 @@ pub fn write_frame(
         let cloud = PointCloud {
             timestamp: Some(timestamp(log_time)),
             frame_id: "tank".to_string(),
-            pose: Some(Pose {
-                position: Some(Vector3::default()),
-                orientation: Some(Quaternion {
-                    x: 0.0,
-                    y: 0.0,
-                    z: 0.0,
-                    w: 1.0,
-                }),
-            }),
+            pose: Some(identity_pose()),
             point_stride: STRIDE,
             fields: vec![
                 field("x", 0, NumericType::Float32),
@@ -381,12 +377,7 @@ pub fn write_frame(
             y: 0.0,
             z: 0.0,
         }),
-        rotation: Some(Quaternion {
-            x: 0.0,
-            y: 0.0,
-            z: 0.0,
-            w: 1.0,
-        }),
+        rotation: identity_pose().orientation,
     };
     out.tf.log_with_time(&transform, log_time);
     if let Some(server) = &out.live {

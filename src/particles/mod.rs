@@ -18,4 +18,4 @@ pub mod sync;
 pub use components::{Density, Mass, ParticleId, Phase, Position, Pressure, Velocity};
 pub use ghosts::GhostParticles;
 pub use spawn::{FluidLattice, spawn_fluid};
-pub use store::{FieldView, ParticleStore};
+pub use store::{FieldView, PairResults, ParticleStore};

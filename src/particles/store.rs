@@ -105,9 +105,10 @@ impl ParticleStore {
         }
     }
 
-    /// The neighbour fields, read-only, beside the rate arrays, writable: what a
-    /// continuity/momentum pair loop needs at once.
-    pub fn fields_and_rates(&mut self) -> (FieldView<'_>, &mut [Vec2], &mut [Real]) {
+    /// Splits the store: the fields neighbours contribute, read-only, beside the
+    /// per-particle results a pair loop writes (rates, neighbour counts, phases), so that one
+    /// parallel loop can read every neighbour and write its own particle.
+    pub fn split(&mut self) -> (FieldView<'_>, PairResults<'_>) {
         let Self {
             pos,
             vel,
@@ -119,6 +120,8 @@ impl ParticleStore {
             volume,
             acc,
             drho,
+            neighbour_count,
+            phase,
             ..
         } = self;
         (
@@ -132,8 +135,25 @@ impl ParticleStore {
                 pressure_term,
                 volume,
             },
-            acc,
-            drho,
+            PairResults {
+                acc,
+                drho,
+                neighbour_count,
+                phase,
+            },
         )
     }
+}
+
+/// The per-particle arrays a pair loop writes, split off the store by
+/// [`ParticleStore::split`].
+pub struct PairResults<'a> {
+    /// Acceleration.
+    pub acc: &'a mut [Vec2],
+    /// Density rate.
+    pub drho: &'a mut [Real],
+    /// Neighbour count.
+    pub neighbour_count: &'a mut [u32],
+    /// Phase.
+    pub phase: &'a mut [Phase],
 }
