@@ -8,9 +8,11 @@
 //! refreshed from their sources before each use.
 //!
 //! Ghost pressure (the paper is silent): with [`WallPressure::BodyForce`] (the default) a
-//! ghost's pressure is its source's plus ρ f·(r_ghost − r_source), f = (−ẍ_T, −g), so the
-//! pressure field continues linearly through the wall with the gradient ∂p/∂n = ρ f·n the
-//! momentum equation demands there (as for the fixed ghosts of Marrone et al. 2011 and the
+//! ghost's pressure is its source's plus ρ f·(r_ghost − r_source), f = (−ẍ_T, −g), where
+//! that term is positive, so the pressure field continues linearly into the walls the body
+//! force presses the fluid onto, with the gradient ∂p/∂n = ρ f·n the momentum equation
+//! demands there (at the roof and a trailing wall the ghost keeps its source's pressure,
+//! which never pulls fluid onto the wall) (as for the fixed ghosts of Marrone et al. 2011 and the
 //! wall pressure of Adami et al. 2012). Plain mirroring ([`WallPressure::Mirror`], as in
 //! Colagrossi & Landrini 2003) makes ∂p/∂n = 0 at the wall: the layer next to the bottom is
 //! then under-supported, sinks towards the wall where the quintic kernel's gradient (which

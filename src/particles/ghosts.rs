@@ -76,8 +76,12 @@ impl GhostParticles {
 
     /// Refreshes every ghost from its source: mirrored position and velocity, copied density,
     /// mass and sound speed. The pressure is the source's, plus ρ f·(r_ghost − r_source) when
-    /// a body force per unit mass `f` is given: the wall-normal pressure gradient ∂p/∂n = ρ f·n
-    /// that the momentum equation requires at a wall at rest in the tank frame.
+    /// a body force per unit mass `f` is given and that term is positive: the wall-normal
+    /// gradient ∂p/∂n = ρ f·n that the momentum equation requires at a wall at rest in the
+    /// tank frame, where the body force presses the fluid onto the wall. Where it pulls the
+    /// fluid off a wall (the roof under gravity, the trailing wall of an accelerating tank)
+    /// the ghost keeps the source's pressure: a lower ghost pressure would draw surface
+    /// particles, whose own pressure is zero, onto the wall.
     pub fn mirror_from(&mut self, store: &ParticleStore, body_force: Option<Vec2>) {
         for g in 0..self.source.len() {
             let s = self.source[g] as usize;
@@ -89,7 +93,7 @@ impl GhostParticles {
             self.mass[g] = store.mass[s];
             let (rho, p) = (store.rho[s], store.pressure[s]);
             let p = match body_force {
-                Some(f) => p + rho * f.dot(pos - store.pos[s]),
+                Some(f) => p + (rho * f.dot(pos - store.pos[s])).max(0.0),
                 None => p,
             };
             self.pressure[g] = p;

@@ -172,7 +172,8 @@ fn default_density_bound() -> Real {
 /// Pressure of a wall ghost (the paper leaves it open; see `systems/free_slip_walls.rs`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum WallPressure {
-    /// The source's pressure plus ρ f·(r_ghost − r_source): ∂p/∂n = ρ f·n at the wall.
+    /// The source's pressure plus ρ f·(r_ghost − r_source) where positive: ∂p/∂n = ρ f·n at
+    /// the walls the body force presses the fluid onto.
     #[default]
     BodyForce,
     /// The source's pressure: ∂p/∂n = 0 at the wall.
