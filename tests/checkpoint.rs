@@ -3,7 +3,6 @@
 
 use slosh_ecs::checkpoint::Checkpoint;
 use slosh_ecs::prelude::*;
-use std::process::Command;
 
 mod common;
 
@@ -32,15 +31,8 @@ fn resumed_run_is_bitwise_identical() {
 }
 
 fn slosh(args: &[&str]) -> (i32, String) {
-    let out = Command::new(common::binary())
-        .args(args)
-        .current_dir(common::root())
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    let (code, _, stderr) = common::slosh(args);
+    (code, stderr)
 }
 
 #[test]

@@ -5,18 +5,7 @@ use std::process::Command;
 
 mod common;
 
-fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(common::binary())
-        .args(args)
-        .current_dir(common::root())
-        .output()
-        .expect("run slosh-ecs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use common::slosh as run;
 
 #[test]
 fn a_run_writes_a_readable_mcap_with_the_contract_topics() {

@@ -46,23 +46,19 @@ fn python_env() -> PathBuf {
 fn python_readers_decode_every_message() {
     let dir = common::temp_dir("python_readers");
     let file = dir.join("run.mcap");
-    let status = Command::new(common::binary())
-        .args([
-            "scenes/case1.ron",
-            "--out",
-            file.to_str().unwrap(),
-            "--duration",
-            "0.2",
-            "--set",
-            "fluid.spacing=0.03",
-            "--set",
-            "scheme.time_step=4e-4",
-            "--quiet",
-        ])
-        .current_dir(common::root())
-        .status()
-        .unwrap();
-    assert!(status.success());
+    let (code, _, stderr) = common::slosh(&[
+        "scenes/case1.ron",
+        "--out",
+        file.to_str().unwrap(),
+        "--duration",
+        "0.2",
+        "--set",
+        "fluid.spacing=0.03",
+        "--set",
+        "scheme.time_step=4e-4",
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
     let out = Command::new(python_env())
         .arg(common::root().join("tests/python/read_mcap.py"))
         .arg(&file)

@@ -45,6 +45,20 @@ pub fn binary() -> &'static Path {
     Path::new(env!("CARGO_BIN_EXE_slosh-ecs"))
 }
 
+/// Runs the slosh-ecs binary in the repository root: (exit code, stdout, stderr).
+pub fn slosh(args: &[&str]) -> (i32, String, String) {
+    let out = std::process::Command::new(binary())
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("run slosh-ecs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
 /// A fresh temporary directory under target/.
 pub fn temp_dir(name: &str) -> PathBuf {
     let dir = root().join("target").join("test-output").join(name);
