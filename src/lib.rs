@@ -26,10 +26,12 @@ pub mod math;
 pub mod neighbours;
 pub mod output;
 pub mod particles;
+pub mod plot;
 pub mod scene;
 pub mod schedule;
 pub mod simulation;
 pub mod tank;
+pub mod validation;
 
 #[path = "../systems/mod.rs"]
 pub mod systems;

@@ -5,11 +5,13 @@ mod bench;
 mod export;
 mod inspect;
 mod run;
+mod validate;
 
 pub use bench::{BenchArgs, bench, peak_rss_bytes};
 pub use export::export;
 pub use inspect::inspect;
 pub use run::{RunArgs, load_scene, run, thread_pool};
+pub use validate::{ValidateArgs, validate};
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -42,6 +44,9 @@ pub enum Command {
     },
     /// Time a scene's full step without output; prints one line of JSON.
     Bench(BenchArgs),
+    /// Run the validation suite against exact answers and measured data; writes a
+    /// markdown report with plots. Exit 1 if a metric misses its tolerance.
+    Validate(ValidateArgs),
     /// Write one JSON topic (a probe, /stats) of an MCAP file as CSV.
     Export {
         /// The MCAP file.
@@ -66,6 +71,7 @@ pub fn main() -> i32 {
         None => run(&cli.run),
         Some(Command::Inspect { file }) => inspect(&file),
         Some(Command::Bench(args)) => bench(&args),
+        Some(Command::Validate(args)) => validate(&args),
         Some(Command::Export {
             file,
             topic,

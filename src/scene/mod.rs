@@ -8,11 +8,13 @@
 //! Unknown fields are errors. Every error names the file, line, column and field path; see
 //! [`load`].
 
+mod bundled;
 mod check;
 mod error;
 mod load;
 mod text;
 
+pub use bundled::{BUNDLED, bundled};
 pub use check::{Finding, check};
 pub use error::SceneError;
 pub use load::{load, load_str};
@@ -148,7 +150,9 @@ pub struct Scheme {
     /// APD particle shifting in the interior (Eqs. 10–11); `None` for none.
     #[serde(default)]
     pub shifting: Option<Shifting>,
-    /// A run stops when max |ρ/ρ₀ − 1| exceeds this bound.
+    /// A run stops when max |ρ/ρ₀ − 1| exceeds this bound (default 0.2: twice the 10 %
+    /// compressibility WCSPH is designed for; a wall impact legitimately compresses the
+    /// impacting particles by the water-hammer u/c₀, about 0.1 at the c₀ = 10 u_max rule).
     #[serde(default = "default_density_bound")]
     pub density_bound: Real,
 }
@@ -166,7 +170,7 @@ fn default_gravity() -> Real {
     9.81
 }
 fn default_density_bound() -> Real {
-    0.1
+    0.2
 }
 
 /// Pressure of a wall ghost (the paper leaves it open; see `systems/free_slip_walls.rs`).

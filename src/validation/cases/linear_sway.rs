@@ -1,0 +1,110 @@
+//! Small-amplitude forced sway of the Case 1 tank (A = 2 mm): the probe against linear
+//! theory started the way the engine starts (fluid at rest relative to the tank).
+
+use super::{at_spacing, pairs, probe, steps_per_sample};
+use crate::plot::{Figure, Panel, Series};
+use crate::scene::{FluidBody, Motion, bundled};
+use crate::validation::linear_theory::{RectangularTank, Start};
+use crate::validation::signal::rms;
+use crate::validation::{CaseRun, Level, Metric, Tolerance, run_scene};
+
+pub fn above_resonance(level: Level) -> CaseRun {
+    run(level, 3.488)
+}
+
+pub fn below_resonance(level: Level) -> CaseRun {
+    run(level, 2.5)
+}
+
+/// Odd modes summed: the series converges like 1/n² at the probe 5 cm from the wall.
+const MODES: u32 = 400;
+
+fn run(level: Level, omega: f64) -> CaseRun {
+    let (spacing, end, tolerance) = match level {
+        Level::Quick => (0.02, 4.0, 15.0),
+        Level::Full => (0.01, 10.0, 3.0),
+    };
+    let mut scene = bundled("linear_sway.ron", &[]);
+    at_spacing(&mut scene, spacing);
+    let Some(Motion::Sway {
+        amplitude,
+        ref mut frequency,
+        phase,
+    }) = scene.motion
+    else {
+        unreachable!("the linear sway scene sways")
+    };
+    *frequency = omega;
+    assert_eq!(phase, 0.0, "linear theory here is for x_T = A sin ωt");
+    let FluidBody::Layer { depth, .. } = scene.fluid.body else {
+        unreachable!("a layer")
+    };
+    let tank = RectangularTank {
+        length: scene.tank.length,
+        depth,
+        gravity: scene.scheme.gravity,
+    };
+    let s = scene.probes[0].x + 0.5 * scene.tank.length;
+    let every = steps_per_sample(&scene, 0.01);
+    let (mut t, mut sph, mut theory) = (vec![], vec![], vec![]);
+    let run = run_scene(&scene, end, |sim| {
+        if sim.clock().step % every == 0 {
+            let ti = sim.clock().time;
+            t.push(ti);
+            sph.push(probe(sim, 0));
+            theory.push(tank.sway_elevation(s, ti, amplitude, omega, Start::RestInTank, MODES));
+        }
+    });
+    let peak = theory.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let error: Vec<f64> = sph.iter().zip(&theory).map(|(a, b)| a - b).collect();
+    let sph_peak = sph.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let metrics = vec![
+        Metric::new(
+            format!("RMS(probe − theory) over 0..{end} s, % of the theory's peak"),
+            100.0 * rms(&error) / peak,
+            "%",
+            Tolerance::AtMost(tolerance),
+            match level {
+                Level::Full => "the issue's target at Δx = 0.01 m",
+                Level::Quick => {
+                    "at Δx = 0.02 m the peak elevation (about 1 cm) is half a particle \
+                     spacing: 15 % guards against regressions, it is not an accuracy claim"
+                }
+            },
+        ),
+        Metric::new(
+            "peak |ζ| of the probe / peak of the theory",
+            sph_peak / peak,
+            "",
+            Tolerance::Between(0.9, 1.1),
+            "linear theory has no damping; over a few periods a ±10 % peak error bounds \
+             what the scheme's numerical damping may take",
+        ),
+    ];
+    let w1 = tank.natural_frequency(1);
+    let figure = Figure::single(
+        Panel::new(
+            format!(
+                "Linear sway, A = {amplitude} m, ω = {omega} rad/s (ω/ω₁ = {:.3}), Δx = {spacing} m",
+                omega / w1
+            ),
+            "t [s]",
+            "ζ at x = −0.815 m [m]",
+        )
+        .with(Series::line("SPH probe", pairs(&t, &sph)))
+        .with(Series::line(
+            format!("linear theory ({MODES} odd modes, fluid at rest in the tank at t = 0)"),
+            pairs(&t, &theory),
+        )),
+    );
+    CaseRun {
+        metrics,
+        figure: Some(figure),
+        notes: vec![format!(
+            "Δx = {spacing} m, Δt = {:.3e} s, {end} s simulated; theory's peak {peak:.4} m, \
+             probe's {sph_peak:.4} m.",
+            scene.scheme.time_step
+        )],
+        failure: run.failure,
+    }
+}

@@ -1,0 +1,163 @@
+//! The paper's Fig. 1 claim: after a dam break has come to rest, the level must equal the
+//! initial area over the tank width. APD shifting with the global u_max coefficient spreads
+//! the particles and raises it; the local coefficient (Eq. 11) must not.
+
+use super::{at_spacing, pairs, steps_per_sample};
+use crate::particles::ParticleStore;
+use crate::plot::{Figure, Panel, Series};
+use crate::scene::{ApdVelocity, FluidBody, Scene, bundled};
+use crate::tank::Tank;
+use crate::validation::measure::surface_level;
+use crate::validation::signal::mean;
+use crate::validation::{CaseRun, Level, Metric, Tolerance, run_scene};
+
+/// The settled level is averaged over this last stretch of the run [s].
+const AVERAGE_OVER: f64 = 2.0;
+
+/// A run's level history: (t, surface level, Σm/ρ / L).
+struct LevelHistory {
+    t: Vec<f64>,
+    surface: Vec<f64>,
+    volume: Vec<f64>,
+    failure: Option<String>,
+}
+
+impl LevelHistory {
+    fn settled(&self) -> f64 {
+        let end = self.t.last().copied().unwrap_or(0.0);
+        let tail: Vec<f64> = self
+            .t
+            .iter()
+            .zip(&self.surface)
+            .filter(|(t, _)| **t >= end - AVERAGE_OVER)
+            .map(|(_, l)| *l)
+            .collect();
+        mean(&tail)
+    }
+}
+
+fn history(scene: &Scene, end: f64) -> LevelHistory {
+    let every = steps_per_sample(scene, 0.05);
+    let margin = 3.0 * scene.smoothing_length();
+    let spacing = scene.fluid.spacing;
+    let mut h = LevelHistory {
+        t: vec![],
+        surface: vec![],
+        volume: vec![],
+        failure: None,
+    };
+    let run = run_scene(scene, end, |sim| {
+        if sim.clock().step % every == 0 {
+            let store = sim.world.resource::<ParticleStore>();
+            let tank = sim.world.resource::<Tank>();
+            h.t.push(sim.clock().time);
+            h.surface
+                .push(surface_level(store, tank, spacing, margin).unwrap_or(f64::NAN));
+            h.volume.push(sim.stats().settled_level);
+        }
+    });
+    h.failure = run.failure;
+    h
+}
+
+pub fn run(level: Level) -> CaseRun {
+    let (spacing, end) = match level {
+        Level::Quick => (0.02, 8.0),
+        Level::Full => (0.01, 25.0),
+    };
+    let mut base = bundled("dam_break.ron", &[]);
+    at_spacing(&mut base, spacing);
+    let FluidBody::Column { width, height } = base.fluid.body else {
+        unreachable!("a column")
+    };
+    let expected = width * height / base.tank.length;
+    let with = |velocity: ApdVelocity| {
+        let mut s = base.clone();
+        s.scheme
+            .shifting
+            .as_mut()
+            .expect("the dam break shifts")
+            .velocity = velocity;
+        history(&s, end)
+    };
+    let local = with(ApdVelocity::Local);
+    let global = with(ApdVelocity::Global);
+    let err = |h: &LevelHistory| 100.0 * (h.settled() / expected - 1.0);
+    let local_tolerance = match level {
+        Level::Full => 0.2,
+        Level::Quick => 100.0 * 0.25 * spacing / expected,
+    };
+    let metrics = vec![
+        Metric::new(
+            "settled level error, local APD (Eq. 11)",
+            err(&local),
+            "%",
+            Tolerance::Between(-local_tolerance, local_tolerance),
+            match level {
+                Level::Full => "the issue's target at Δx = 0.01 m".to_string(),
+                Level::Quick => format!(
+                    "a surface read off particle centres is good to about Δx/4 \
+                     ({local_tolerance:.1} % of the level at Δx = {spacing} m)"
+                ),
+            },
+        ),
+        Metric::new(
+            "settled level, global APD minus local APD",
+            1000.0 * (global.settled() - local.settled()),
+            "mm",
+            Tolerance::AtLeast(0.0),
+            "the paper's Fig. 1: the global u_max coefficient raises the level, the local \
+             one does not",
+        ),
+    ];
+    let mut notes = vec![format!(
+        "Δx = {spacing} m, Δt = {:.3e} s, {end} s simulated; expected level {expected:.4} m; \
+         settled (mean of the last {AVERAGE_OVER} s) local {:.4} m ({:+.2} %), global {:.4} m \
+         ({:+.2} %); Σm/ρ over the width at the end: local {:.4} m, global {:.4} m.",
+        base.scheme.time_step,
+        local.settled(),
+        err(&local),
+        global.settled(),
+        err(&global),
+        local.volume.last().copied().unwrap_or(f64::NAN),
+        global.volume.last().copied().unwrap_or(f64::NAN),
+    )];
+    let failure = match (&local.failure, &global.failure) {
+        (None, None) => None,
+        (l, g) => {
+            let describe =
+                |name: &str, f: &Option<String>| f.as_ref().map(|f| format!("{name} APD run: {f}"));
+            let parts: Vec<String> = [describe("local", l), describe("global", g)]
+                .into_iter()
+                .flatten()
+                .collect();
+            notes.push(parts.join("; "));
+            Some(parts.join("; "))
+        }
+    };
+    let figure = Figure::single(
+        Panel::new(
+            format!("Dam break until still: free-surface level (Δx = {spacing} m)"),
+            "t [s]",
+            "level [m]",
+        )
+        .with(Series::line(
+            "local APD (Eq. 11)",
+            pairs(&local.t, &local.surface),
+        ))
+        .with(Series::line(
+            "global APD (u_max)",
+            pairs(&global.t, &global.surface),
+        ))
+        .with(Series::line(
+            "initial area / width",
+            vec![(0.0, expected), (end, expected)],
+        )),
+    );
+    CaseRun {
+        metrics,
+        figure: Some(figure),
+        notes,
+        failure,
+    }
+}

@@ -1,0 +1,162 @@
+//! Linear potential-flow sloshing in a 2-D rectangular tank: natural frequencies (the
+//! paper's Eq. 12) and the forced sway response, the references of the free-decay and
+//! linear-sway cases (`../shared/reference/README.md`; Faltinsen & Timokha 2009, ch. 4–5).
+//!
+//! Tank frame, walls at x = ∓L/2, s = x + L/2 the distance from the left wall, tank
+//! displacement x_T(t) = A sin ωt. The elevation above the still level is
+//! ζ(s, t) = Σ_{n odd} β_n(t) cos(k_n s) with β̈_n + ω_n² β_n = K_n ẍ_T(t),
+//! K_n = (4/(nπ)) tanh(k_n D).
+
+use std::f64::consts::PI;
+
+/// How the forced motion starts; the transient differs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Start {
+    /// The fluid at rest relative to the tank at t = 0, moving rigidly with the tank's
+    /// velocity Aω. This is how the engine starts (tank frame, particles at rest, inertial
+    /// force −ẍ_T): β_n = K_n A ω²/(ω² − ω_n²) [sin ωt − (ω/ω_n) sin ω_n t].
+    RestInTank,
+    /// The fluid at rest in the inertial frame, the tank starting impulsively with velocity
+    /// Aω: β_n = K_n A ω²/(ω² − ω_n²) [sin ωt − (ω_n/ω) sin ω_n t].
+    RestInInertialFrame,
+}
+
+/// A rectangular tank of width `length` holding water of still depth `depth`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RectangularTank {
+    /// Tank width L [m].
+    pub length: f64,
+    /// Still depth D [m].
+    pub depth: f64,
+    /// Gravity g [m/s²].
+    pub gravity: f64,
+}
+
+impl RectangularTank {
+    /// Wavenumber k_n = nπ/L of mode n.
+    pub fn wavenumber(&self, n: u32) -> f64 {
+        f64::from(n) * PI / self.length
+    }
+
+    /// Natural angular frequency ω_n = √(g k_n tanh(k_n D)) (the paper's Eq. 12).
+    pub fn natural_frequency(&self, n: u32) -> f64 {
+        let k = self.wavenumber(n);
+        (self.gravity * k * (k * self.depth).tanh()).sqrt()
+    }
+
+    /// Elevation ζ(s, t) above the still level at distance `s` from the left wall for sway
+    /// x_T = A sin ωt, summed over the first `odd_modes` odd modes.
+    pub fn sway_elevation(
+        &self,
+        s: f64,
+        t: f64,
+        amplitude: f64,
+        omega: f64,
+        start: Start,
+        odd_modes: u32,
+    ) -> f64 {
+        (0..odd_modes)
+            .map(|j| {
+                let n = 2 * j + 1;
+                let k = self.wavenumber(n);
+                let wn = self.natural_frequency(n);
+                let gain = 4.0 / (f64::from(n) * PI) * (k * self.depth).tanh();
+                gain * amplitude * modal_response(omega, wn, t, start) * (k * s).cos()
+            })
+            .sum()
+    }
+}
+
+/// β_n/(K_n A) for forcing at ω of a mode at ω_n, with the limit at resonance.
+fn modal_response(w: f64, wn: f64, t: f64, start: Start) -> f64 {
+    if (w - wn).abs() > 1e-9 * wn {
+        let free = match start {
+            Start::RestInTank => w / wn,
+            Start::RestInInertialFrame => wn / w,
+        };
+        w * w / (w * w - wn * wn) * ((w * t).sin() - free * (wn * t).sin())
+    } else {
+        // d/dω of the bracket at ω = ω_n over d/dω (ω² − ω_n²) = 2ω_n, times ω_n².
+        let derivative = match start {
+            Start::RestInTank => t * (wn * t).cos() - (wn * t).sin() / wn,
+            Start::RestInInertialFrame => t * (wn * t).cos() + (wn * t).sin() / wn,
+        };
+        0.5 * wn * derivative
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const CASE1: RectangularTank = RectangularTank {
+        length: 1.73,
+        depth: 0.30,
+        gravity: 9.81,
+    };
+
+    #[test]
+    fn natural_frequencies_match_the_reference_table() {
+        // linear-theory/linear_natural_frequencies_L1p73.csv, D = 0.30 and 0.50 m.
+        assert!((CASE1.natural_frequency(1) - 2.974338).abs() < 1e-6);
+        assert!((CASE1.natural_frequency(3) - 7.037392).abs() < 1e-6);
+        let case2 = RectangularTank {
+            depth: 0.50,
+            ..CASE1
+        };
+        assert!((case2.natural_frequency(1) - 3.581793).abs() < 1e-6);
+    }
+
+    #[test]
+    fn slow_forcing_tilts_the_surface_quasi_statically() {
+        // As ω → 0 the surface is the tilted plane ζ = −ẍ_T x/g (up at the left wall while
+        // the tank accelerates towards +x).
+        let (a, w) = (0.002, 0.05);
+        let t = 0.75 * 2.0 * PI / w; // sin ωt = −1: ẍ_T = +Aω²
+        for s in [0.1, 0.5, 1.2] {
+            let x = s - 0.5 * CASE1.length;
+            let expected = -a * w * w * x / CASE1.gravity;
+            let got = CASE1.sway_elevation(s, t, a, w, Start::RestInTank, 400);
+            assert!(
+                (got - expected).abs() < 0.02 * expected.abs(),
+                "{s}: {got} {expected}"
+            );
+        }
+    }
+
+    #[test]
+    fn response_satisfies_the_modal_equation_and_starts_from_rest() {
+        let (w, wn) = (3.488, CASE1.natural_frequency(1));
+        let h = 1e-4;
+        for start in [Start::RestInTank, Start::RestInInertialFrame] {
+            let b = |t: f64| modal_response(w, wn, t, start);
+            for t in [0.3, 1.7, 4.2] {
+                let acc = (b(t + h) - 2.0 * b(t) + b(t - h)) / (h * h);
+                // β̈ + ω_n² β = ẍ_T/A = −ω² sin ωt
+                let residual = acc + wn * wn * b(t) + w * w * (w * t).sin();
+                assert!(residual.abs() < 1e-4, "{start:?} {t}: {residual}");
+            }
+            assert_eq!(b(0.0), 0.0);
+            let slope = (b(h) - b(0.0)) / h;
+            let expected = match start {
+                Start::RestInTank => 0.0,
+                // Impulsive start: the fluid lags the tank by Aω.
+                Start::RestInInertialFrame => w * w / (w * w - wn * wn) * (w - wn * wn / w),
+            };
+            assert!((slope - expected).abs() < 1e-3, "{start:?}: {slope}");
+        }
+    }
+
+    #[test]
+    fn resonance_is_the_limit_of_nearby_frequencies() {
+        let wn = CASE1.natural_frequency(1);
+        for t in [0.5, 3.0, 9.0] {
+            let at = modal_response(wn, wn, t, Start::RestInTank);
+            let near = modal_response(wn * (1.0 + 1e-6), wn, t, Start::RestInTank);
+            assert!(
+                (at - near).abs() < 1e-4 * (1.0 + at.abs()),
+                "{t}: {at} {near}"
+            );
+        }
+    }
+}

@@ -1,0 +1,138 @@
+//! Signal processing for sampled time series: zero crossings, frequency, decay per period,
+//! interpolation and error norms. Samples need not be evenly spaced unless a function says so.
+
+/// Arithmetic mean (0 for an empty slice).
+pub fn mean(x: &[f64]) -> f64 {
+    if x.is_empty() {
+        0.0
+    } else {
+        x.iter().sum::<f64>() / x.len() as f64
+    }
+}
+
+/// Root mean square.
+pub fn rms(x: &[f64]) -> f64 {
+    if x.is_empty() {
+        0.0
+    } else {
+        (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt()
+    }
+}
+
+/// Times at which `x − mean(x)` changes sign, linearly interpolated between samples.
+pub fn zero_crossings(t: &[f64], x: &[f64]) -> Vec<f64> {
+    let m = mean(x);
+    let mut crossings = Vec::new();
+    for k in 1..x.len().min(t.len()) {
+        let (a, b) = (x[k - 1] - m, x[k] - m);
+        if a * b < 0.0 {
+            crossings.push(t[k - 1] + (t[k] - t[k - 1]) * a / (a - b));
+        }
+    }
+    crossings
+}
+
+/// Angular frequency from the zero crossings of `x − mean(x)`: π (n − 1)/(t_last − t_first)
+/// for n crossings. `None` with fewer than three crossings.
+pub fn crossing_frequency(t: &[f64], x: &[f64]) -> Option<f64> {
+    let c = zero_crossings(t, x);
+    if c.len() < 3 {
+        return None;
+    }
+    Some(std::f64::consts::PI * (c.len() - 1) as f64 / (c[c.len() - 1] - c[0]))
+}
+
+/// The largest |x − mean| in each half cycle between successive zero crossings.
+pub fn half_cycle_amplitudes(t: &[f64], x: &[f64]) -> Vec<f64> {
+    let m = mean(x);
+    let c = zero_crossings(t, x);
+    c.windows(2)
+        .map(|w| {
+            t.iter()
+                .zip(x)
+                .filter(|(ti, _)| **ti >= w[0] && **ti <= w[1])
+                .fold(0.0f64, |a, (_, xi)| a.max((xi - m).abs()))
+        })
+        .collect()
+}
+
+/// Amplitude ratio per period of a decaying oscillation: the geometric mean of
+/// a_{k+2}/a_k over the half-cycle amplitudes (a full period apart). `None` with fewer than
+/// three half cycles.
+pub fn decay_per_period(t: &[f64], x: &[f64]) -> Option<f64> {
+    let a = half_cycle_amplitudes(t, x);
+    if a.len() < 3 {
+        return None;
+    }
+    let n = a.len() - 2;
+    let log_sum: f64 = (0..n).map(|k| (a[k + 2] / a[k]).ln()).sum();
+    Some((log_sum / n as f64).exp())
+}
+
+/// Linear interpolation of the series (t, x) at `at`; clamped to the end values outside.
+/// `t` must be increasing.
+pub fn interpolate(t: &[f64], x: &[f64], at: f64) -> f64 {
+    match t.iter().position(|ti| *ti >= at) {
+        None => *x.last().unwrap_or(&f64::NAN),
+        Some(0) => x[0],
+        Some(k) => {
+            let f = (at - t[k - 1]) / (t[k] - t[k - 1]);
+            x[k - 1] + f * (x[k] - x[k - 1])
+        }
+    }
+}
+
+/// RMS of a − b, with b interpolated at a's times, over the samples of a in [from, to].
+pub fn rms_difference(
+    (ta, xa): (&[f64], &[f64]),
+    (tb, xb): (&[f64], &[f64]),
+    from: f64,
+    to: f64,
+) -> f64 {
+    let d: Vec<f64> = ta
+        .iter()
+        .zip(xa)
+        .filter(|(t, _)| **t >= from && **t <= to)
+        .map(|(t, x)| x - interpolate(tb, xb, *t))
+        .collect();
+    rms(&d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sampled(f: impl Fn(f64) -> f64, end: f64, dt: f64) -> (Vec<f64>, Vec<f64>) {
+        let t: Vec<f64> = (0..=(end / dt) as usize).map(|k| k as f64 * dt).collect();
+        let x = t.iter().map(|t| f(*t)).collect();
+        (t, x)
+    }
+
+    #[test]
+    fn frequency_and_decay_of_a_damped_cosine() {
+        let (w, r) = (2.9743, 0.9f64);
+        let gamma = -r.ln() * w / (2.0 * std::f64::consts::PI);
+        let (t, x) = sampled(|t| (-gamma * t).exp() * (w * t).cos(), 10.0, 1e-3);
+        let omega = crossing_frequency(&t, &x).unwrap();
+        assert!((omega / w - 1.0).abs() < 2e-3, "{omega}");
+        let d = decay_per_period(&t, &x).unwrap();
+        assert!((d - r).abs() < 0.01, "{d}");
+    }
+
+    #[test]
+    fn too_short_a_signal_has_no_frequency() {
+        let (t, x) = sampled(|t| t.sin(), 3.0, 0.01);
+        assert_eq!(crossing_frequency(&t, &x), None);
+    }
+
+    #[test]
+    fn interpolation_and_rms_difference() {
+        let t = [0.0, 1.0, 2.0];
+        let x = [0.0, 2.0, 0.0];
+        assert_eq!(interpolate(&t, &x, 0.5), 1.0);
+        assert_eq!(interpolate(&t, &x, -1.0), 0.0);
+        assert_eq!(interpolate(&t, &x, 5.0), 0.0);
+        let y = [1.0, 3.0, 1.0];
+        assert!((rms_difference((&t, &y), (&t, &x), 0.0, 2.0) - 1.0).abs() < 1e-12);
+    }
+}
