@@ -30,6 +30,7 @@ pub mod plot;
 pub mod scene;
 pub mod schedule;
 pub mod simulation;
+pub mod studies;
 pub mod tank;
 pub mod validation;
 

@@ -37,12 +37,21 @@ pub struct SortScratch {
     cursor: Vec<u32>,
 }
 
-/// Gathers position, velocity, density, mass and phase of every particle entity into the
-/// store in cell order, and records the binning positions for the skin check.
+/// Gathers position, velocity, density, pressure, mass and phase of every particle entity
+/// into the store in cell order (the pressure too, so that the initial state, before any
+/// equation-of-state evaluation, keeps its hydrostatic pressure), and records the binning positions for the skin check.
 pub fn sort_into_cells(
     mut grid: ResMut<NeighbourGrid>,
     mut store: ResMut<ParticleStore>,
-    particles: Query<(&ParticleId, &Position, &Velocity, &Density, &Mass, &Phase)>,
+    particles: Query<(
+        &ParticleId,
+        &Position,
+        &Velocity,
+        &Density,
+        &Pressure,
+        &Mass,
+        &Phase,
+    )>,
     mut scratch: Local<SortScratch>,
 ) {
     let n = store.len();
@@ -60,13 +69,14 @@ pub fn sort_into_cells(
         &mut scratch.slot_of_id,
     );
     let store = &mut *store;
-    for (id, pos, vel, rho, mass, phase) in &particles {
+    for (id, pos, vel, rho, pressure, mass, phase) in &particles {
         let k = scratch.slot_of_id[id.0 as usize] as usize;
         store.id[k] = id.0;
         store.slot_of_id[id.0 as usize] = k as u32;
         store.pos[k] = pos.0;
         store.vel[k] = vel.0;
         store.rho[k] = rho.0;
+        store.pressure[k] = pressure.0;
         store.mass[k] = mass.0;
         store.phase[k] = *phase;
     }

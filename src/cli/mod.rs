@@ -5,12 +5,14 @@ mod bench;
 mod export;
 mod inspect;
 mod run;
+mod study;
 mod validate;
 
 pub use bench::{BenchArgs, bench, peak_rss_bytes};
 pub use export::export;
 pub use inspect::inspect;
 pub use run::{RunArgs, load_scene, run, thread_pool};
+pub use study::{StudyArgs, StudyKind, study};
 pub use validate::{ValidateArgs, validate};
 
 use clap::{Parser, Subcommand};
@@ -47,6 +49,9 @@ pub enum Command {
     /// Run the validation suite against exact answers and measured data; writes a
     /// markdown report with plots. Exit 1 if a metric misses its tolerance.
     Validate(ValidateArgs),
+    /// Run a study: `speed-accuracy` (error against cost, Pareto front) or `stability`
+    /// (where the scheme's variants fail); writes CSV, PNG and markdown.
+    Study(StudyArgs),
     /// Write one JSON topic (a probe, /stats) of an MCAP file as CSV.
     Export {
         /// The MCAP file.
@@ -72,6 +77,7 @@ pub fn main() -> i32 {
         Some(Command::Inspect { file }) => inspect(&file),
         Some(Command::Bench(args)) => bench(&args),
         Some(Command::Validate(args)) => validate(&args),
+        Some(Command::Study(args)) => study(&args),
         Some(Command::Export {
             file,
             topic,

@@ -83,7 +83,9 @@ mod tests {
         let store = sim.world.resource::<ParticleStore>();
         let tank = sim.world.resource::<Tank>();
         let fluid = sim.world.resource::<Fluid>();
-        assert!((surge_front(store, tank, 0.05) - tank.length).abs() < 1e-9);
+        // The lattice spacing across is 1.73/35, not 0.05: the front is good to half the
+        // difference.
+        assert!((surge_front(store, tank, 0.05) - tank.length).abs() < 1e-3);
         let level = surface_level(store, tank, 0.05, 0.1).unwrap();
         assert!((level - 0.30).abs() < 1e-9, "{level}");
         assert!(hydrostatic_pressure_error(store, fluid, 0.30) < 1e-9);

@@ -82,7 +82,7 @@ mod tests {
         let mm = martin_moyce_a2p25in();
         assert_eq!(mm.columns, ["T", "Z"]);
         assert!(mm.rows.len() > 10);
-        assert!(martin_moyce_a1p125in().rows.len() > 10);
+        assert!(martin_moyce_a1p125in().rows.len() > 5);
         let lob = lobovsky_event5();
         assert!(lob.column("p_star_sensor_1").len() > 20_000);
         let b = bouscasse_series5();

@@ -4,7 +4,7 @@
 
 use super::{at_spacing, pairs, probe, steps_per_sample};
 use crate::plot::{Figure, Panel, Series};
-use crate::scene::{FluidBody, bundled};
+use crate::scene::{FluidBody, Scene, bundled};
 use crate::validation::linear_theory::RectangularTank;
 use crate::validation::signal::{
     crossing_frequency, decay_per_period, half_cycle_amplitudes, mean,
@@ -23,34 +23,85 @@ pub fn depth_050(level: Level) -> CaseRun {
 /// ω₁ is of order (k₁a)², 0.1 %).
 const AMPLITUDE: f64 = 0.02;
 
-fn run(level: Level, depth: f64) -> CaseRun {
-    let (spacing, end) = match level {
-        Level::Quick => (0.025, 5.0),
-        Level::Full => (0.01, 8.0),
-    };
+/// A free-decay run: the centre-of-mass and probe histories and what they give.
+pub(crate) struct FreeDecay {
+    pub t: Vec<f64>,
+    pub cm: Vec<f64>,
+    pub eta: Vec<f64>,
+    /// Measured frequency (zero crossings of the centre of mass) [rad/s].
+    pub omega: f64,
+    /// ω₁ of Eq. 12 [rad/s].
+    pub omega1: f64,
+    /// Amplitude ratio per period.
+    pub decay: f64,
+    pub failure: Option<String>,
+    pub wall_s: f64,
+}
+
+/// The free-decay scene of depth `depth` at `spacing`.
+pub(crate) fn scene(spacing: f64, depth: f64) -> Scene {
     let mut scene = bundled("free_decay.ron", &[]);
     at_spacing(&mut scene, spacing);
     scene.fluid.body = FluidBody::Layer {
         depth,
         first_mode_amplitude: AMPLITUDE,
     };
-    let tank = RectangularTank {
+    scene
+}
+
+/// Runs a free-decay scene (a layer with a first-mode surface) for `end` seconds.
+pub(crate) fn measure(scene: &Scene, end: f64) -> FreeDecay {
+    let FluidBody::Layer { depth, .. } = scene.fluid.body else {
+        panic!("a free decay needs a layer")
+    };
+    let omega1 = RectangularTank {
         length: scene.tank.length,
         depth,
         gravity: scene.scheme.gravity,
-    };
-    let omega1 = tank.natural_frequency(1);
-    let every = steps_per_sample(&scene, 0.005);
+    }
+    .natural_frequency(1);
+    let every = steps_per_sample(scene, 0.005);
     let (mut t, mut cm, mut eta) = (vec![], vec![], vec![]);
-    let run = run_scene(&scene, end, |sim| {
+    let run = run_scene(scene, end, |sim| {
         if sim.clock().step % every == 0 {
             t.push(sim.clock().time);
             cm.push(sim.stats().centre_of_mass_x);
             eta.push(probe(sim, 0));
         }
     });
-    let omega = crossing_frequency(&t, &cm).unwrap_or(f64::NAN);
-    let decay = decay_per_period(&t, &cm).unwrap_or(f64::NAN);
+    FreeDecay {
+        omega: crossing_frequency(&t, &cm).unwrap_or(f64::NAN),
+        decay: decay_per_period(&t, &cm).unwrap_or(f64::NAN),
+        omega1,
+        t,
+        cm,
+        eta,
+        failure: run.failure,
+        wall_s: run.wall_s,
+    }
+}
+
+fn run(level: Level, depth: f64) -> CaseRun {
+    let (spacing, end) = match level {
+        Level::Quick => (0.025, 5.0),
+        Level::Full => (0.01, 8.0),
+    };
+    let scene = scene(spacing, depth);
+    let tank = RectangularTank {
+        length: scene.tank.length,
+        depth,
+        gravity: scene.scheme.gravity,
+    };
+    let FreeDecay {
+        t,
+        cm,
+        eta,
+        omega,
+        omega1,
+        decay,
+        failure,
+        ..
+    } = measure(&scene, end);
     // Damping expected from the artificial viscosity alone: its kinematic viscosity
     // ν = αhc₀/8 (Monaghan 2005, 2-D) damps a wave at 2νk² (Lamb 1932, §348).
     let alpha = scene.scheme.viscosity.map_or(0.0, |v| v.alpha);
@@ -118,6 +169,6 @@ fn run(level: Level, depth: f64) -> CaseRun {
              ω = {omega:.4} rad/s against ω₁ = {omega1:.4} rad/s.",
             scene.scheme.time_step
         )],
-        failure: run.failure,
+        failure,
     }
 }

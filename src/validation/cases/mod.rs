@@ -2,10 +2,10 @@
 //! reference, metrics and tolerances; see `docs/validation.md` for the results.
 
 mod dam_break;
-mod free_decay;
+pub mod free_decay;
 mod hydrostatic;
 mod linear_sway;
-mod settled_level;
+pub mod settled_level;
 mod shallow_sway;
 mod sway_sloshing;
 
@@ -108,7 +108,7 @@ pub fn select(names: &[String]) -> Result<Vec<Case>, String> {
 /// Sets the particle spacing and scales Δt with it (same Courant number, same c₀). A probe
 /// window narrower than the spacing is widened to it: a narrower one can fall between two
 /// particle columns and read a dry window.
-pub(crate) fn at_spacing(scene: &mut Scene, spacing: f64) {
+pub fn at_spacing(scene: &mut Scene, spacing: f64) {
     scene.scheme.time_step *= spacing / scene.fluid.spacing;
     scene.fluid.spacing = spacing;
     for p in &mut scene.probes {
@@ -117,7 +117,7 @@ pub(crate) fn at_spacing(scene: &mut Scene, spacing: f64) {
 }
 
 /// Steps between samples for a sampling interval of `every` seconds (at least 1).
-pub(crate) fn steps_per_sample(scene: &Scene, every: f64) -> u64 {
+pub fn steps_per_sample(scene: &Scene, every: f64) -> u64 {
     ((every / scene.scheme.time_step).round() as u64).max(1)
 }
 

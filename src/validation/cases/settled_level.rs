@@ -11,19 +11,22 @@ use crate::validation::measure::surface_level;
 use crate::validation::signal::mean;
 use crate::validation::{CaseRun, Level, Metric, Tolerance, run_scene};
 
+/// β of the global-u_max APD (Eq. 10): the top of the paper's range 0.01–0.05.
+pub(crate) const GLOBAL_BETA: f64 = 0.05;
+
 /// The settled level is averaged over this last stretch of the run [s].
 const AVERAGE_OVER: f64 = 2.0;
 
 /// A run's level history: (t, surface level, Σm/ρ / L).
-struct LevelHistory {
-    t: Vec<f64>,
-    surface: Vec<f64>,
-    volume: Vec<f64>,
-    failure: Option<String>,
+pub(crate) struct LevelHistory {
+    pub t: Vec<f64>,
+    pub surface: Vec<f64>,
+    pub volume: Vec<f64>,
+    pub failure: Option<String>,
 }
 
 impl LevelHistory {
-    fn settled(&self) -> f64 {
+    pub(crate) fn settled(&self) -> f64 {
         let end = self.t.last().copied().unwrap_or(0.0);
         let tail: Vec<f64> = self
             .t
@@ -36,7 +39,7 @@ impl LevelHistory {
     }
 }
 
-fn history(scene: &Scene, end: f64) -> LevelHistory {
+pub(crate) fn history(scene: &Scene, end: f64) -> LevelHistory {
     let every = steps_per_sample(scene, 0.05);
     let margin = 3.0 * scene.smoothing_length();
     let spacing = scene.fluid.spacing;
@@ -71,17 +74,16 @@ pub fn run(level: Level) -> CaseRun {
         unreachable!("a column")
     };
     let expected = width * height / base.tank.length;
-    let with = |velocity: ApdVelocity| {
+    let with = |velocity: ApdVelocity, beta: f64| {
         let mut s = base.clone();
-        s.scheme
-            .shifting
-            .as_mut()
-            .expect("the dam break shifts")
-            .velocity = velocity;
+        let shifting = s.scheme.shifting.as_mut().expect("the dam break shifts");
+        shifting.velocity = velocity;
+        shifting.beta = beta;
         history(&s, end)
     };
-    let local = with(ApdVelocity::Local);
-    let global = with(ApdVelocity::Global);
+    // Eq. 11 needs no β (the scenes' 1); Eq. 10's global form takes β in 0.01–0.05.
+    let local = with(ApdVelocity::Local, 1.0);
+    let global = with(ApdVelocity::Global, GLOBAL_BETA);
     let err = |h: &LevelHistory| 100.0 * (h.settled() / expected - 1.0);
     let local_tolerance = match level {
         Level::Full => 0.2,
@@ -146,7 +148,7 @@ pub fn run(level: Level) -> CaseRun {
             pairs(&local.t, &local.surface),
         ))
         .with(Series::line(
-            "global APD (u_max)",
+            format!("global APD (u_max, β = {GLOBAL_BETA})"),
             pairs(&global.t, &global.surface),
         ))
         .with(Series::line(

@@ -1,0 +1,549 @@
+//! Where methods fail: the paper's Case 1 (and the shallow Bouscasse case) run with the
+//! variants the literature says break, each measured over time — volume drift, largest
+//! density deviation, kinetic energy, pressure noise, closest particle pair — and classified
+//! by the first failure the engine detects or the first metric that leaves its band. The dam
+//! break with global against local APD gives the paper's Fig. 1 from the same study.
+
+use crate::fluid::Fluid;
+use crate::particles::ParticleStore;
+use crate::plot::{Figure, Panel, Series};
+use crate::scene::{ApdVelocity, Motion, Scene, bundled};
+use crate::validation::cases::settled_level::{GLOBAL_BETA, history};
+use crate::validation::{Level, run_scene};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// A variant: a label and what it changes in the scene.
+#[derive(Clone, Copy)]
+pub struct Variant {
+    /// Label.
+    pub label: &'static str,
+    /// The scene it starts from.
+    pub scene: &'static str,
+    /// Its change to that scene.
+    pub apply: fn(&mut Scene),
+}
+
+fn sway(scene: &mut Scene) -> (&mut f64, &mut f64) {
+    match scene.motion.as_mut() {
+        Some(Motion::Sway {
+            amplitude,
+            frequency,
+            ..
+        }) => (amplitude, frequency),
+        None => panic!("the stability variants sway"),
+    }
+}
+
+/// The variants, the paper's scheme first.
+pub const VARIANTS: [Variant; 13] = [
+    Variant {
+        label: "paper scheme",
+        scene: "case1.ron",
+        apply: |_| {},
+    },
+    Variant {
+        label: "no shifting",
+        scene: "case1.ron",
+        apply: |s| s.scheme.shifting = None,
+    },
+    Variant {
+        label: "global APD (u_max, β = 0.05)",
+        scene: "case1.ron",
+        apply: |s| {
+            if let Some(sh) = s.scheme.shifting.as_mut() {
+                sh.velocity = ApdVelocity::Global;
+                sh.beta = GLOBAL_BETA;
+            }
+        },
+    },
+    Variant {
+        label: "no density correction",
+        scene: "case1.ron",
+        apply: |s| s.scheme.density_correction = None,
+    },
+    Variant {
+        label: "no artificial viscosity",
+        scene: "case1.ron",
+        apply: |s| s.scheme.viscosity = None,
+    },
+    Variant {
+        label: "α = 0.005 (too small)",
+        scene: "case1.ron",
+        apply: |s| {
+            if let Some(v) = s.scheme.viscosity.as_mut() {
+                v.alpha = 0.005;
+            }
+        },
+    },
+    Variant {
+        label: "Δt × 3 (above CFL)",
+        scene: "case1.ron",
+        apply: |s| s.scheme.time_step *= 3.0,
+    },
+    Variant {
+        label: "c₀ = 10 m/s (too low)",
+        scene: "case1.ron",
+        apply: |s| {
+            s.scheme.time_step *= s.scheme.sound_speed / 10.0;
+            s.scheme.sound_speed = 10.0;
+        },
+    },
+    Variant {
+        label: "forcing at resonance ω = ω₁",
+        scene: "case1.ron",
+        apply: |s| *sway(s).1 = 2.974338,
+    },
+    Variant {
+        label: "twice the amplitude (A = 0.16 m)",
+        scene: "case1.ron",
+        apply: |s| *sway(s).0 *= 2.0,
+    },
+    Variant {
+        label: "free-surface threshold 40 (too high)",
+        scene: "case1.ron",
+        apply: |s| {
+            if let Some(fs) = s.scheme.free_surface.as_mut() {
+                fs.neighbour_threshold = 40;
+            }
+        },
+    },
+    Variant {
+        label: "free-surface threshold 15 (too low)",
+        scene: "case1.ron",
+        apply: |s| {
+            if let Some(fs) = s.scheme.free_surface.as_mut() {
+                fs.neighbour_threshold = 15;
+            }
+        },
+    },
+    Variant {
+        label: "shallow violent (Bouscasse)",
+        scene: "bouscasse.ron",
+        apply: |_| {},
+    },
+];
+
+/// Metrics over time of one variant.
+#[derive(Clone, Debug, Default)]
+pub struct Trace {
+    /// Sample times [s].
+    pub t: Vec<f64>,
+    /// (Σm/ρ)/(Σm/ρ)₀ − 1 [%].
+    pub volume_drift: Vec<f64>,
+    /// max |ρ/ρ₀ − 1|.
+    pub density_deviation: Vec<f64>,
+    /// Kinetic energy over the initial potential energy above the bottom.
+    pub kinetic_energy: Vec<f64>,
+    /// RMS of pᵢ minus its kernel average over neighbours, over ρ₀gD.
+    pub pressure_noise: Vec<f64>,
+    /// Closest particle pair over Δx.
+    pub closest_pair: Vec<f64>,
+}
+
+/// One variant's outcome.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    /// Variant label.
+    pub label: String,
+    /// How it failed, or "stable".
+    pub mode: String,
+    /// Time of failure [s], `None` if stable to the end.
+    pub failed_at: Option<f64>,
+    /// Simulated end [s].
+    pub end: f64,
+    /// The engine's diagnosis, if it stopped the run.
+    pub diagnosis: Option<String>,
+    /// Metrics over time.
+    pub trace: Trace,
+}
+
+/// Pressure noise and closest pair of the state. The noise is the RMS over interior
+/// particles of pᵢ minus the kernel average of its neighbours' pressures (free-surface
+/// particles are left out: the paper's p = 0 there is a jump by design). All pairs within
+/// the support: O(N²), sampled sparsely.
+fn noise_and_clumping(store: &ParticleStore, fluid: &Fluid, depth: f64) -> (f64, f64) {
+    let n = store.len();
+    let support = fluid.kernel.support();
+    let (mut sum2, mut counted, mut closest) = (0.0, 0usize, f64::INFINITY);
+    for i in 0..n {
+        let interior = store.phase[i] == crate::particles::Phase::Interior;
+        let (mut num, mut den) = (0.0, 0.0);
+        for j in 0..n {
+            if i == j {
+                continue;
+            }
+            let r = (store.pos[i] - store.pos[j]).length();
+            closest = closest.min(r);
+            if r < support {
+                let w = fluid.kernel.value(r) * store.mass[j] / store.rho[j];
+                num += w * store.pressure[j];
+                den += w;
+            }
+        }
+        if interior && den > 0.0 {
+            sum2 += (store.pressure[i] - num / den).powi(2);
+            counted += 1;
+        }
+    }
+    let scale = fluid.rest_density * fluid.gravity * depth;
+    (
+        (sum2 / counted.max(1) as f64).sqrt() / scale,
+        closest / fluid.spacing,
+    )
+}
+
+/// Spacing multiplier on the scene's, simulated time of the Case 1 variants, sampling
+/// interval [s].
+fn settings(level: Level) -> (f64, f64, f64) {
+    match level {
+        Level::Quick => (4.0, 5.0, 0.1),
+        Level::Full => (2.0, 20.0, 0.1),
+    }
+}
+
+/// The shallow case's spacing multiplier (its scene spacing is 0.003 m: 10 particles over
+/// the depth) and simulated time (four forcing periods).
+fn shallow_settings(level: Level) -> (f64, f64) {
+    match level {
+        Level::Quick => (2.5, 12.0),
+        Level::Full => (5.0 / 3.0, 12.0),
+    }
+}
+
+/// Classifies a run that the engine did not stop: the first band a metric leaves.
+fn classify(trace: &Trace, reference: Option<&Trace>) -> (String, Option<f64>) {
+    for k in 0..trace.t.len() {
+        if trace.volume_drift[k].abs() > 1.0 {
+            return ("volume drift beyond 1 %".into(), Some(trace.t[k]));
+        }
+        if trace.closest_pair[k] < 0.3 {
+            return (
+                "particle clumping (pair closer than 0.3Δx)".into(),
+                Some(trace.t[k]),
+            );
+        }
+        if let Some(r) = reference
+            && let Some(&noise) = r.pressure_noise.get(k)
+            && trace.pressure_noise[k] > 3.0 * noise.max(0.01)
+        {
+            return (
+                "pressure noise above 3× the paper scheme's".into(),
+                Some(trace.t[k]),
+            );
+        }
+    }
+    ("stable".into(), None)
+}
+
+fn run_variant(v: &Variant, level: Level, reference: Option<&Trace>) -> Outcome {
+    let (mut coarsen, mut end, every_s) = settings(level);
+    if v.scene == "bouscasse.ron" {
+        (coarsen, end) = shallow_settings(level);
+    }
+    let mut scene = bundled(v.scene, &[]);
+    let spacing = scene.fluid.spacing * coarsen;
+    crate::validation::cases::at_spacing(&mut scene, spacing);
+    (v.apply)(&mut scene);
+    let depth = scene.still_level();
+    let every = crate::validation::cases::steps_per_sample(&scene, every_s);
+    let mut trace = Trace::default();
+    let mut volume0 = None;
+    let mut potential0 = None;
+    let run = run_scene(&scene, end, |sim| {
+        if sim.clock().step % every != 0 {
+            return;
+        }
+        let stats = sim.stats();
+        let v0 = *volume0.get_or_insert(stats.volume);
+        let e0 = *potential0.get_or_insert(stats.potential_energy);
+        let store = sim.world.resource::<ParticleStore>();
+        let fluid = sim.world.resource::<Fluid>();
+        let (noise, closest) = noise_and_clumping(store, fluid, depth);
+        trace.t.push(stats.time);
+        trace.volume_drift.push(100.0 * (stats.volume / v0 - 1.0));
+        trace.density_deviation.push(stats.max_density_deviation);
+        trace.kinetic_energy.push(stats.kinetic_energy / e0);
+        trace.pressure_noise.push(noise);
+        trace.closest_pair.push(closest);
+    });
+    let (mode, failed_at) = match &run.failure {
+        Some(d) => {
+            let mode = if d.contains("non-finite") {
+                "NaN (blow-up)"
+            } else if d.contains("outside") {
+                "particles escaping the tank"
+            } else if d.contains("density deviation") {
+                "over-compression (density bound)"
+            } else if d.contains("moved") {
+                "particle jump larger than the neighbour skin"
+            } else {
+                "stopped by the engine"
+            };
+            (mode.to_string(), Some(run.sim.clock().time))
+        }
+        None => classify(&trace, reference),
+    };
+    Outcome {
+        label: v.label.to_string(),
+        mode,
+        failed_at,
+        end,
+        diagnosis: run.failure,
+        trace,
+    }
+}
+
+/// The dam break until still with local and global APD: (settled level local, global,
+/// expected) [m] and their level histories.
+pub struct VolumeResult {
+    /// Settled level with local APD [m].
+    pub local: f64,
+    /// Settled level with global APD [m].
+    pub global: f64,
+    /// Initial area over the tank width [m].
+    pub expected: f64,
+    /// Simulated time [s].
+    pub end: f64,
+    /// (t, level) local.
+    pub local_history: Vec<(f64, f64)>,
+    /// (t, level) global.
+    pub global_history: Vec<(f64, f64)>,
+}
+
+fn volume_study(level: Level) -> VolumeResult {
+    let (spacing, end) = match level {
+        Level::Quick => (0.03, 6.0),
+        Level::Full => (0.01, 25.0),
+    };
+    let mut base = bundled("dam_break.ron", &[]);
+    crate::validation::cases::at_spacing(&mut base, spacing);
+    let crate::scene::FluidBody::Column { width, height } = base.fluid.body else {
+        unreachable!("a column")
+    };
+    let with = |velocity, beta| {
+        let mut s = base.clone();
+        let sh = s.scheme.shifting.as_mut().expect("the dam break shifts");
+        sh.velocity = velocity;
+        sh.beta = beta;
+        history(&s, end)
+    };
+    let local = with(ApdVelocity::Local, 1.0);
+    let global = with(ApdVelocity::Global, GLOBAL_BETA);
+    let zip = |h: &crate::validation::cases::settled_level::LevelHistory| {
+        h.t.iter().copied().zip(h.surface.iter().copied()).collect()
+    };
+    VolumeResult {
+        local: local.settled(),
+        global: global.settled(),
+        expected: width * height / base.tank.length,
+        end,
+        local_history: zip(&local),
+        global_history: zip(&global),
+    }
+}
+
+/// The whole study's results.
+pub struct StabilityStudy {
+    /// One outcome per variant, in [`VARIANTS`] order.
+    pub outcomes: Vec<Outcome>,
+    /// The Fig. 1 dam break.
+    pub volume: VolumeResult,
+}
+
+/// Runs the study and writes `stability.csv`, one PNG per metric, `volume.png` and
+/// `stability.md` into `dir`.
+pub fn run(level: Level, dir: &Path) -> std::io::Result<StabilityStudy> {
+    let mut outcomes: Vec<Outcome> = Vec::new();
+    for v in &VARIANTS {
+        // The paper scheme's noise is the reference band for the variants of its scene.
+        let reference = outcomes
+            .first()
+            .filter(|_| v.scene == VARIANTS[0].scene)
+            .map(|o| o.trace.clone());
+        outcomes.push(run_variant(v, level, reference.as_ref()));
+    }
+    let volume = volume_study(level);
+    let rows: Vec<Vec<String>> = outcomes
+        .iter()
+        .map(|o| {
+            vec![
+                o.label.replace(',', ";"),
+                o.mode.clone(),
+                o.failed_at.map_or(String::new(), |t| format!("{t:.3}")),
+                format!("{}", o.end),
+                format!(
+                    "{:.4}",
+                    o.trace.volume_drift.last().copied().unwrap_or(f64::NAN)
+                ),
+                format!(
+                    "{:.5}",
+                    crate::validation::signal::mean(&o.trace.pressure_noise)
+                ),
+                format!(
+                    "{:.4}",
+                    o.trace
+                        .density_deviation
+                        .iter()
+                        .fold(0.0f64, |m, v| m.max(*v))
+                ),
+            ]
+        })
+        .collect();
+    super::write_csv(
+        &dir.join("stability.csv"),
+        &[
+            "variant",
+            "failure_mode",
+            "failed_at_s",
+            "end_s",
+            "final_volume_drift_percent",
+            "mean_pressure_noise",
+            "max_density_deviation",
+        ],
+        &rows,
+    )?;
+    type Pick = fn(&Trace) -> &Vec<f64>;
+    let charts: [(&str, &str, Pick, bool); 5] = [
+        (
+            "volume_drift",
+            "volume drift [%]",
+            |t| &t.volume_drift,
+            false,
+        ),
+        (
+            "density_deviation",
+            "max |ρ/ρ₀ − 1|",
+            |t| &t.density_deviation,
+            true,
+        ),
+        (
+            "kinetic_energy",
+            "kinetic energy / initial potential energy",
+            |t| &t.kinetic_energy,
+            true,
+        ),
+        (
+            "pressure_noise",
+            "pressure noise / ρ₀gD",
+            |t| &t.pressure_noise,
+            true,
+        ),
+        (
+            "closest_pair",
+            "closest pair / Δx",
+            |t| &t.closest_pair,
+            false,
+        ),
+    ];
+    for (file, label, pick, log_y) in charts {
+        let mut panel = Panel {
+            log_y,
+            ..Panel::new(format!("Stability study: {label}"), "t [s]", label)
+        };
+        for o in &outcomes {
+            let pts = o
+                .trace
+                .t
+                .iter()
+                .copied()
+                .zip(pick(&o.trace).iter().copied())
+                .collect();
+            panel = panel.with(Series::line(o.label.clone(), pts));
+        }
+        crate::plot::render(&Figure::single(panel), &dir.join(format!("{file}.png")))
+            .map_err(std::io::Error::other)?;
+    }
+    let vol_panel = Panel::new(
+        "Dam break until still (paper Fig. 1): free-surface level",
+        "t [s]",
+        "level [m]",
+    )
+    .with(Series::line(
+        "local APD (Eq. 11)",
+        volume.local_history.clone(),
+    ))
+    .with(Series::line(
+        format!("global APD (β = {GLOBAL_BETA})"),
+        volume.global_history.clone(),
+    ))
+    .with(Series::line(
+        "initial area / width",
+        vec![(0.0, volume.expected), (volume.end, volume.expected)],
+    ));
+    crate::plot::render(&Figure::single(vol_panel), &dir.join("volume.png"))
+        .map_err(std::io::Error::other)?;
+    let study = StabilityStudy { outcomes, volume };
+    std::fs::write(dir.join("stability.md"), summary(level, &study))?;
+    Ok(study)
+}
+
+fn summary(level: Level, s: &StabilityStudy) -> String {
+    let (coarsen, end, _) = settings(level);
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "# Where methods fail ({level:?})\n\nCase 1 at {coarsen}× the scene spacing for {end} s \
+         (the Bouscasse shallow case at {:.2}× for {} s), each variant changing one thing. Failure: the engine's \
+         own detection (NaN, escape, density bound, skin jump), else the first of: volume drift \
+         beyond 1 %, a pair closer than 0.3Δx, pressure noise above 3× the paper scheme's. \
+         Regenerate: `slosh-ecs study stability{}`.\n",
+        shallow_settings(level).0,
+        shallow_settings(level).1,
+        if level == Level::Quick {
+            " --quick"
+        } else {
+            ""
+        }
+    );
+    let _ = writeln!(
+        md,
+        "| variant | failure mode | time to failure | final volume drift [%] | mean pressure noise / ρ₀gD | max density deviation |\n|---|---|---|---|---|---|"
+    );
+    for o in &s.outcomes {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {:.3} | {:.4} | {:.4} |",
+            o.label,
+            o.mode,
+            o.failed_at
+                .map_or(format!("stable to {} s", o.end), |t| format!("{t:.2} s")),
+            o.trace.volume_drift.last().copied().unwrap_or(f64::NAN),
+            crate::validation::signal::mean(&o.trace.pressure_noise),
+            o.trace
+                .density_deviation
+                .iter()
+                .fold(0.0f64, |m, v| m.max(*v)),
+        );
+    }
+    let v = &s.volume;
+    let _ = writeln!(
+        md,
+        "\n## The paper's Fig. 1: settled level after a dam break, {} s\n\nExpected (initial \
+         area / width) {:.4} m; local APD {:.4} m ({:+.2} %); global APD {:.4} m ({:+.2} %). \
+         The global coefficient raises the level by {:.1} mm more than the local one.\n\n\
+         ![volume](volume.png)\n",
+        v.end,
+        v.expected,
+        v.local,
+        100.0 * (v.local / v.expected - 1.0),
+        v.global,
+        100.0 * (v.global / v.expected - 1.0),
+        1000.0 * (v.global - v.local)
+    );
+    for (file, label) in [
+        ("volume_drift", "Volume drift"),
+        ("density_deviation", "Density deviation"),
+        ("kinetic_energy", "Kinetic energy"),
+        ("pressure_noise", "Pressure noise"),
+        ("closest_pair", "Closest pair"),
+    ] {
+        let _ = writeln!(md, "### {label}\n\n![{file}]({file}.png)\n");
+    }
+    for o in &s.outcomes {
+        if let Some(d) = &o.diagnosis {
+            let _ = writeln!(md, "- {}: {d}", o.label);
+        }
+    }
+    md
+}

@@ -1,0 +1,78 @@
+//! The quick studies (`slosh-ecs study ... --quick`) with assertions that catch a
+//! regression in what they show.
+
+use slosh_ecs::studies::{speed_accuracy, stability};
+use slosh_ecs::validation::Level;
+
+mod common;
+
+#[test]
+fn quick_speed_accuracy_study() {
+    let dir = common::temp_dir("study-speed-accuracy");
+    let points = speed_accuracy::run(Level::Quick, &dir).expect("study");
+    for f in [
+        "speed_accuracy.csv",
+        "speed_accuracy.png",
+        "speed_accuracy.md",
+    ] {
+        assert!(dir.join(f).exists(), "{f} missing");
+    }
+    let csv = std::fs::read_to_string(dir.join("speed_accuracy.csv")).unwrap();
+    assert_eq!(csv.lines().count(), points.len() + 1);
+    assert!(points.iter().any(|p| p.pareto), "empty Pareto front");
+    // Every configuration runs, and the finest shipped scheme keeps ω₁ within 2 %.
+    assert!(points.iter().all(|p| p.failure.is_none()), "{points:?}");
+    let finest = points
+        .iter()
+        .filter(|p| p.variant == speed_accuracy::Variant::Recommended)
+        .min_by(|a, b| a.spacing.total_cmp(&b.spacing))
+        .unwrap();
+    assert!(finest.error < 2.0, "{finest:?}");
+    // Finer costs more.
+    let coarse = points
+        .iter()
+        .filter(|p| p.variant == finest.variant)
+        .max_by(|a, b| a.spacing.total_cmp(&b.spacing))
+        .unwrap();
+    assert!(finest.particles > coarse.particles);
+}
+
+#[test]
+fn quick_stability_study() {
+    let dir = common::temp_dir("study-stability");
+    let study = stability::run(Level::Quick, &dir).expect("study");
+    for f in [
+        "stability.csv",
+        "stability.md",
+        "volume.png",
+        "volume_drift.png",
+        "density_deviation.png",
+        "kinetic_energy.png",
+        "pressure_noise.png",
+        "closest_pair.png",
+    ] {
+        assert!(dir.join(f).exists(), "{f} missing");
+    }
+    let by = |label: &str| {
+        study
+            .outcomes
+            .iter()
+            .find(|o| o.label.starts_with(label))
+            .unwrap_or_else(|| panic!("no variant {label}"))
+    };
+    let paper = by("paper scheme");
+    assert_eq!(paper.mode, "stable", "{paper:?}");
+    // Past the CFL limit and with c₀ far too low the engine itself stops the run.
+    for label in ["Δt × 3", "c₀ = 10"] {
+        let o = by(label);
+        assert!(o.diagnosis.is_some(), "{label} was not stopped: {}", o.mode);
+    }
+    // Without shifting the particles clump well before the end.
+    let no_shift = by("no shifting");
+    assert!(
+        no_shift.failed_at.is_some_and(|t| t < 0.5 * no_shift.end),
+        "{}",
+        no_shift.mode
+    );
+    assert!(study.volume.local.is_finite() && study.volume.global.is_finite());
+}
