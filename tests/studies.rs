@@ -20,14 +20,18 @@ fn quick_speed_accuracy_study() {
     let csv = std::fs::read_to_string(dir.join("speed_accuracy.csv")).unwrap();
     assert_eq!(csv.lines().count(), points.len() + 1);
     assert!(points.iter().any(|p| p.pareto), "empty Pareto front");
-    // Every configuration runs, and the finest shipped scheme keeps ω₁ within 2 %.
+    // Every configuration runs; the finest shipped scheme keeps ω₁ within 2 % and tracks
+    // the undamped linear mode within 30 % RMS, and refining it reduces that error.
     assert!(points.iter().all(|p| p.failure.is_none()), "{points:?}");
     let finest = points
         .iter()
         .filter(|p| p.variant == speed_accuracy::Variant::Recommended)
         .min_by(|a, b| a.spacing.total_cmp(&b.spacing))
         .unwrap();
-    assert!(finest.error < 2.0, "{finest:?}");
+    assert!(
+        finest.frequency_error < 2.0 && finest.error < 30.0,
+        "{finest:?}"
+    );
     // Finer costs more.
     let coarse = points
         .iter()
@@ -35,6 +39,7 @@ fn quick_speed_accuracy_study() {
         .max_by(|a, b| a.spacing.total_cmp(&b.spacing))
         .unwrap();
     assert!(finest.particles > coarse.particles);
+    assert!(finest.error < coarse.error, "{finest:?} {coarse:?}");
 }
 
 #[test]

@@ -1,6 +1,8 @@
 //! Speed against accuracy: the first-mode free decay (D = 0.30 m) over a ladder of particle
-//! spacings and scheme variants; accuracy is the error of the measured frequency against ω₁
-//! (Eq. 12), cost the wall time per simulated second. The Pareto front is the set of
+//! spacings and scheme variants. Accuracy is the RMS difference between the fluid's
+//! horizontal centre of mass and linear theory's undamped first mode, x₀ cos ω₁t (Eq. 12),
+//! relative to x₀: it counts frequency and damping errors together. Cost is the wall time
+//! per simulated second. The Pareto front is the set of
 //! configurations no other one beats on both.
 //!
 //! Precision (f64 only), time integrator (predictor-corrector only) and kernel (quintic only)
@@ -75,8 +77,10 @@ pub struct Point {
     pub spacing: f64,
     /// Fluid particles.
     pub particles: usize,
-    /// |ω/ω₁ − 1| [%] (NaN if the run failed).
+    /// RMS(x_cm − x₀ cos ω₁t)/|x₀| [%] (NaN if the run failed).
     pub error: f64,
+    /// |ω/ω₁ − 1| [%].
+    pub frequency_error: f64,
     /// Amplitude ratio per period.
     pub decay: f64,
     /// Wall seconds per simulated second.
@@ -105,16 +109,24 @@ pub fn measure(level: Level) -> Vec<Point> {
             variant.apply(&mut scene);
             let particles = crate::particles::FluidLattice::from_scene(&scene).len();
             let run = free_decay::measure(&scene, end);
+            let x0 = run.cm.first().copied().unwrap_or(f64::NAN);
+            let deviation: Vec<f64> = run
+                .t
+                .iter()
+                .zip(&run.cm)
+                .map(|(t, x)| x - x0 * (run.omega1 * t).cos())
+                .collect();
             let error = if run.failure.is_some() {
                 f64::NAN
             } else {
-                100.0 * (run.omega / run.omega1 - 1.0).abs()
+                100.0 * crate::validation::signal::rms(&deviation) / x0.abs()
             };
             points.push(Point {
                 variant,
                 spacing,
                 particles,
                 error,
+                frequency_error: 100.0 * (run.omega / run.omega1 - 1.0).abs(),
                 decay: run.decay,
                 cost: run.wall_s / end,
                 failure: run.failure,
@@ -160,6 +172,7 @@ pub fn run(level: Level, dir: &Path) -> std::io::Result<Vec<Point>> {
                 p.spacing.to_string(),
                 p.particles.to_string(),
                 format!("{:.4}", p.error),
+                format!("{:.4}", p.frequency_error),
                 format!("{:.4}", p.decay),
                 format!("{:.3}", p.cost),
                 p.pareto.to_string(),
@@ -173,6 +186,7 @@ pub fn run(level: Level, dir: &Path) -> std::io::Result<Vec<Point>> {
             "variant",
             "spacing_m",
             "particles",
+            "cm_rms_error_percent",
             "omega1_error_percent",
             "decay_per_period",
             "wall_s_per_simulated_s",
@@ -187,7 +201,7 @@ pub fn run(level: Level, dir: &Path) -> std::io::Result<Vec<Point>> {
         ..Panel::new(
             "Speed against accuracy: free decay D = 0.30 m, spacings and variants",
             "wall seconds per simulated second",
-            "|ω/ω₁ − 1| [%]",
+            "RMS(x_cm − x₀ cos ω₁t) / x₀ [%]",
         )
     };
     for v in Variant::ALL {
@@ -217,8 +231,10 @@ fn summary(level: Level, points: &[Point]) -> String {
     let _ = writeln!(
         md,
         "# Speed against accuracy ({:?})\n\nFirst-mode free decay, D = 0.30 m, {end} s \
-         simulated per configuration; error |ω/ω₁ − 1| of the centre-of-mass frequency, cost \
-         in wall seconds per simulated second on {} threads. Regenerate: `slosh-ecs study \
+         simulated per configuration. Error: RMS difference between the centre of mass \
+         and the undamped linear first mode x₀ cos ω₁t, in % of x₀ (frequency and damping \
+         errors together); the frequency error and the decay per period are listed too. Cost: \
+         wall seconds per simulated second on {} threads. Regenerate: `slosh-ecs study \
          speed-accuracy{}`.\n\n![chart](speed_accuracy.png)\n",
         level,
         rayon::current_num_threads(),
@@ -230,12 +246,12 @@ fn summary(level: Level, points: &[Point]) -> String {
     );
     let _ = writeln!(
         md,
-        "| variant | Δx [m] | particles | error [%] | decay/period | cost [s/s] | Pareto |\n|---|---|---|---|---|---|---|"
+        "| variant | Δx [m] | particles | error [%] | ω error [%] | decay/period | cost [s/s] | Pareto |\n|---|---|---|---|---|---|---|---|"
     );
     for p in points {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {:.3} | {:.2} | {} |",
+            "| {} | {} | {} | {} | {:.3} | {:.3} | {:.2} | {} |",
             p.variant.label(),
             p.spacing,
             p.particles,
@@ -244,13 +260,14 @@ fn summary(level: Level, points: &[Point]) -> String {
             } else {
                 format!("{:.3}", p.error)
             },
+            p.frequency_error,
             p.decay,
             p.cost,
             if p.pareto { "**yes**" } else { "" }
         );
     }
     let _ = writeln!(md, "\n## Recommended configuration for an error budget\n");
-    for budget in [5.0, 2.0, 1.0, 0.5] {
+    for budget in [20.0, 10.0, 5.0, 2.0] {
         match cheapest_within(points, budget) {
             Some(p) => {
                 let _ = writeln!(
@@ -283,6 +300,7 @@ mod tests {
             spacing: 0.02,
             particles: 1,
             error,
+            frequency_error: 0.0,
             decay: 0.9,
             cost,
             failure: None,

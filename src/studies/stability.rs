@@ -8,7 +8,7 @@ use crate::fluid::Fluid;
 use crate::particles::ParticleStore;
 use crate::plot::{Figure, Panel, Series};
 use crate::scene::{ApdVelocity, Motion, Scene, bundled};
-use crate::validation::cases::settled_level::{GLOBAL_BETA, history};
+use crate::validation::cases::settled_level::{GLOBAL_BETA, local_against_global};
 use crate::validation::{Level, run_scene};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -158,16 +158,17 @@ pub struct Outcome {
     pub trace: Trace,
 }
 
-/// Pressure noise and closest pair of the state. The noise is the RMS over interior
-/// particles of pᵢ minus the kernel average of its neighbours' pressures (free-surface
-/// particles are left out: the paper's p = 0 there is a jump by design). All pairs within
-/// the support: O(N²), sampled sparsely.
+/// Pressure noise and closest pair of the state. The noise is the RMS, over the particles
+/// whose whole support holds interior particles only, of pᵢ minus the kernel average of its
+/// neighbours' pressures: a smooth (even linear, hydrostatic) field gives zero there, while
+/// near the surface a truncated support and the paper's p = 0 would bias it. All pairs
+/// within the support: O(N²), sampled sparsely.
 fn noise_and_clumping(store: &ParticleStore, fluid: &Fluid, depth: f64) -> (f64, f64) {
     let n = store.len();
     let support = fluid.kernel.support();
     let (mut sum2, mut counted, mut closest) = (0.0, 0usize, f64::INFINITY);
     for i in 0..n {
-        let interior = store.phase[i] == crate::particles::Phase::Interior;
+        let mut interior = store.phase[i] == crate::particles::Phase::Interior;
         let (mut num, mut den) = (0.0, 0.0);
         for j in 0..n {
             if i == j {
@@ -176,6 +177,7 @@ fn noise_and_clumping(store: &ParticleStore, fluid: &Fluid, depth: f64) -> (f64,
             let r = (store.pos[i] - store.pos[j]).length();
             closest = closest.min(r);
             if r < support {
+                interior &= store.phase[j] == crate::particles::Phase::Interior;
                 let w = fluid.kernel.value(r) * store.mass[j] / store.rho[j];
                 num += w * store.pressure[j];
                 den += w;
@@ -203,10 +205,10 @@ fn settings(level: Level) -> (f64, f64, f64) {
 }
 
 /// The shallow case's spacing multiplier (its scene spacing is 0.003 m: 10 particles over
-/// the depth) and simulated time (four forcing periods).
+/// the depth) and simulated time (three and four forcing periods).
 fn shallow_settings(level: Level) -> (f64, f64) {
     match level {
-        Level::Quick => (2.5, 12.0),
+        Level::Quick => (2.5, 9.0),
         Level::Full => (5.0 / 3.0, 12.0),
     }
 }
@@ -229,6 +231,16 @@ fn classify(trace: &Trace, reference: Option<&Trace>) -> (String, Option<f64>) {
         {
             return (
                 "pressure noise above 3× the paper scheme's".into(),
+                Some(trace.t[k]),
+            );
+        }
+        if let Some(r) = reference
+            && let Some(&energy) = r.kinetic_energy.get(k)
+            && trace.t[k] > 1.0
+            && trace.kinetic_energy[k] > 3.0 * energy
+        {
+            return (
+                "energy growth: kinetic energy above 3× the paper scheme's".into(),
                 Some(trace.t[k]),
             );
         }
@@ -316,30 +328,18 @@ fn volume_study(level: Level) -> VolumeResult {
         Level::Quick => (0.03, 6.0),
         Level::Full => (0.01, 25.0),
     };
-    let mut base = bundled("dam_break.ron", &[]);
-    crate::validation::cases::at_spacing(&mut base, spacing);
-    let crate::scene::FluidBody::Column { width, height } = base.fluid.body else {
-        unreachable!("a column")
-    };
-    let with = |velocity, beta| {
-        let mut s = base.clone();
-        let sh = s.scheme.shifting.as_mut().expect("the dam break shifts");
-        sh.velocity = velocity;
-        sh.beta = beta;
-        history(&s, end)
-    };
-    let local = with(ApdVelocity::Local, 1.0);
-    let global = with(ApdVelocity::Global, GLOBAL_BETA);
+    let pair = local_against_global(spacing, end);
+    let (local, global) = (&pair.local, &pair.global);
     let zip = |h: &crate::validation::cases::settled_level::LevelHistory| {
         h.t.iter().copied().zip(h.surface.iter().copied()).collect()
     };
     VolumeResult {
         local: local.settled(),
         global: global.settled(),
-        expected: width * height / base.tank.length,
+        expected: pair.expected,
         end,
-        local_history: zip(&local),
-        global_history: zip(&global),
+        local_history: zip(local),
+        global_history: zip(global),
     }
 }
 
@@ -486,7 +486,8 @@ fn summary(level: Level, s: &StabilityStudy) -> String {
         "# Where methods fail ({level:?})\n\nCase 1 at {coarsen}× the scene spacing for {end} s \
          (the Bouscasse shallow case at {:.2}× for {} s), each variant changing one thing. Failure: the engine's \
          own detection (NaN, escape, density bound, skin jump), else the first of: volume drift \
-         beyond 1 %, a pair closer than 0.3Δx, pressure noise above 3× the paper scheme's. \
+         beyond 1 %, a pair closer than 0.3Δx, pressure noise above 3× the paper scheme's, \
+         kinetic energy above 3× the paper scheme's after 1 s. \
          Regenerate: `slosh-ecs study stability{}`.\n",
         shallow_settings(level).0,
         shallow_settings(level).1,

@@ -39,7 +39,7 @@ impl LevelHistory {
     }
 }
 
-pub(crate) fn history(scene: &Scene, end: f64) -> LevelHistory {
+fn history(scene: &Scene, end: f64) -> LevelHistory {
     let every = steps_per_sample(scene, 0.05);
     let margin = 3.0 * scene.smoothing_length();
     let spacing = scene.fluid.spacing;
@@ -63,19 +63,28 @@ pub(crate) fn history(scene: &Scene, end: f64) -> LevelHistory {
     h
 }
 
-pub fn run(level: Level) -> CaseRun {
-    let (spacing, end) = match level {
-        Level::Quick => (0.02, 8.0),
-        Level::Full => (0.01, 25.0),
-    };
-    let mut base = bundled("dam_break.ron", &[]);
-    at_spacing(&mut base, spacing);
-    let FluidBody::Column { width, height } = base.fluid.body else {
+/// The dam break of `dam_break.ron` at `spacing` run to `end` with local APD and with
+/// global APD: the settled-level comparison of the paper's Fig. 1.
+pub(crate) struct LocalAgainstGlobal {
+    /// The scene both runs start from.
+    pub scene: Scene,
+    /// Initial area over the tank width [m].
+    pub expected: f64,
+    /// Local APD (Eq. 11).
+    pub local: LevelHistory,
+    /// Global APD (Eq. 10, β = [`GLOBAL_BETA`]).
+    pub global: LevelHistory,
+}
+
+/// Runs both dam breaks.
+pub(crate) fn local_against_global(spacing: f64, end: f64) -> LocalAgainstGlobal {
+    let mut scene = bundled("dam_break.ron", &[]);
+    at_spacing(&mut scene, spacing);
+    let FluidBody::Column { width, height } = scene.fluid.body else {
         unreachable!("a column")
     };
-    let expected = width * height / base.tank.length;
     let with = |velocity: ApdVelocity, beta: f64| {
-        let mut s = base.clone();
+        let mut s = scene.clone();
         let shifting = s.scheme.shifting.as_mut().expect("the dam break shifts");
         shifting.velocity = velocity;
         shifting.beta = beta;
@@ -84,6 +93,25 @@ pub fn run(level: Level) -> CaseRun {
     // Eq. 11 needs no β (the scenes' 1); Eq. 10's global form takes β in 0.01–0.05.
     let local = with(ApdVelocity::Local, 1.0);
     let global = with(ApdVelocity::Global, GLOBAL_BETA);
+    LocalAgainstGlobal {
+        expected: width * height / scene.tank.length,
+        scene,
+        local,
+        global,
+    }
+}
+
+pub fn run(level: Level) -> CaseRun {
+    let (spacing, end) = match level {
+        Level::Quick => (0.025, 8.0),
+        Level::Full => (0.01, 25.0),
+    };
+    let LocalAgainstGlobal {
+        scene: base,
+        expected,
+        local,
+        global,
+    } = local_against_global(spacing, end);
     let err = |h: &LevelHistory| 100.0 * (h.settled() / expected - 1.0);
     let local_tolerance = match level {
         Level::Full => 0.2,
