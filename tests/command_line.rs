@@ -296,3 +296,59 @@ fn bench_prints_one_json_line_with_the_contract_fields() {
     assert_eq!(v["steps"], 5);
     assert!(v["particles"].as_u64().unwrap() > 100);
 }
+
+#[test]
+fn validate_and_study_reject_bad_arguments_and_list_the_cases() {
+    let (code, stdout, _) = common::slosh(&["validate", "--list"]);
+    assert_eq!(code, 0);
+    for name in [
+        "hydrostatic",
+        "free_decay_d030",
+        "dam_break_front",
+        "case1",
+        "bouscasse",
+    ] {
+        assert!(stdout.contains(name), "{name} not listed: {stdout}");
+    }
+    let (code, _, stderr) = common::slosh(&["validate", "--only", "nope"]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("--only nope: no such case") && stderr.contains("settled_level"),
+        "{stderr}"
+    );
+    let (code, _, stderr) = common::slosh(&["study", "nope"]);
+    assert_eq!(code, 2, "{stderr}");
+    let (code, _, stderr) = common::slosh(&["validate", "--quick", "--threads", "0"]);
+    assert_eq!(code, 2, "{stderr}");
+}
+
+#[test]
+fn validate_writes_the_report_and_a_plot_and_reruns_keep_other_rows() {
+    let dir = common::temp_dir("validate-cli");
+    let out = dir.to_str().unwrap();
+    let (code, stdout, stderr) = common::slosh(&[
+        "validate",
+        "--quick",
+        "--only",
+        "dam_break_front",
+        "--out",
+        out,
+    ]);
+    // The quick front misses its tolerance (a known miss): exit 1, report written.
+    assert_eq!(code, 1, "{stdout}{stderr}");
+    let report = std::fs::read_to_string(dir.join("validation.md")).unwrap();
+    assert!(
+        report.contains("| dam_break_front | quick | front RMS relative error"),
+        "{report}"
+    );
+    assert!(report.contains("`slosh-ecs validate --quick --only dam_break_front`"));
+    assert!(dir.join("dam_break_front.png").exists());
+    let (code, _, stderr) =
+        common::slosh(&["validate", "--quick", "--only", "hydrostatic", "--out", out]);
+    assert!(code == 0 || code == 1, "{stderr}");
+    let report = std::fs::read_to_string(dir.join("validation.md")).unwrap();
+    assert!(
+        report.contains("| hydrostatic | quick |")
+            && report.contains("| dam_break_front | quick |")
+    );
+}

@@ -163,6 +163,10 @@ fn axis(v: f64, log: bool) -> Option<f64> {
 fn tick_label(v: f64, log: bool) -> String {
     let v = if log { 10f64.powf(v) } else { v };
     let a = v.abs();
+    if !log && a < 1e-12 {
+        // A tick at zero computed as a rounding residue (e.g. -2.8e-17).
+        return "0".to_string();
+    }
     if a != 0.0 && !(1e-3..1e4).contains(&a) {
         format!("{v:.1e}")
     } else if a >= 100.0 {
@@ -240,13 +244,15 @@ fn draw_panel(
             .label(series.label.as_str())
             .legend(move |(x, y)| Rectangle::new([(x, y - 4), (x + 16, y + 4)], colour.filled()));
     }
-    for (x, label) in &panel.markers {
+    for (k, (x, label)) in panel.markers.iter().enumerate() {
         if let Some(x) = axis(*x, panel.log_x) {
             let grey = RGBColor(90, 90, 90);
             chart.draw_series(LineSeries::new([(x, y0), (x, y1)], grey.stroke_width(1)))?;
+            // Labels step down so that markers close together stay readable.
+            let drop = 0.04 + 0.06 * (k % 5) as f64;
             chart.draw_series(std::iter::once(Text::new(
                 label.clone(),
-                (x, y1 - 0.04 * (y1 - y0)),
+                (x, y1 - drop * (y1 - y0)),
                 (FONT, 14).into_font().color(&grey),
             )))?;
         }

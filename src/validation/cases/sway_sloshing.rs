@@ -81,7 +81,12 @@ fn run(level: Level, file: &str) -> CaseRun {
     let duration = long.t.last().copied().unwrap_or(0.0);
     let spectrum = amplitude_spectrum(&long.eta, SAMPLE, 12.0, 0.002);
     let resolution = 2.0 * std::f64::consts::PI / duration;
-    let top = peaks(&spectrum, 3, 2.0 * resolution);
+    // Peaks below the record's resolution are the window's leakage of the mean, not modes.
+    let top: Vec<(f64, f64)> = peaks(&spectrum, 4, 2.0 * resolution)
+        .into_iter()
+        .filter(|p| p.0 > resolution)
+        .take(3)
+        .collect();
     let mut metrics = Vec::new();
     let dominant = top.first().map_or(f64::NAN, |p| p.0);
     metrics.push(Metric::new(
