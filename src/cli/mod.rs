@@ -68,6 +68,24 @@ pub enum Command {
     },
 }
 
+/// What `validate` and `study` share before they run: the output folder (created), the
+/// worker pool and the level. An error is the one-line message for exit code 2.
+fn batch_setup(
+    out: &std::path::Path,
+    threads: Option<usize>,
+    quick: bool,
+) -> Result<(rayon::ThreadPool, crate::validation::Level), String> {
+    std::fs::create_dir_all(out)
+        .map_err(|e| format!("--out {}: cannot create the folder: {e}", out.display()))?;
+    let pool = thread_pool(threads)?;
+    let level = if quick {
+        crate::validation::Level::Quick
+    } else {
+        crate::validation::Level::Full
+    };
+    Ok((pool, level))
+}
+
 /// Entry point of the binary; returns the process exit code (0 success, 1 run failed part
 /// way, 2 bad input).
 pub fn main() -> i32 {

@@ -2,7 +2,6 @@
 //! studies of `crate::studies`, written as CSV, PNG and markdown into DIR.
 
 use crate::studies::{speed_accuracy, stability};
-use crate::validation::Level;
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 
@@ -33,24 +32,12 @@ pub struct StudyArgs {
 
 /// Runs a study; returns the exit code (0 done, 2 bad arguments or unwritable output).
 pub fn study(args: &StudyArgs) -> i32 {
-    if let Err(e) = std::fs::create_dir_all(&args.out) {
-        eprintln!(
-            "error: --out {}: cannot create the folder: {e}",
-            args.out.display()
-        );
-        return 2;
-    }
-    let pool = match super::thread_pool(args.threads) {
-        Ok(p) => p,
+    let (pool, level) = match super::batch_setup(&args.out, args.threads, args.quick) {
+        Ok(s) => s,
         Err(e) => {
             eprintln!("error: {e}");
             return 2;
         }
-    };
-    let level = if args.quick {
-        Level::Quick
-    } else {
-        Level::Full
     };
     let written = pool.install(|| match args.kind {
         StudyKind::SpeedAccuracy => speed_accuracy::run(level, &args.out).map(|p| {

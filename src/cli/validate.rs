@@ -2,7 +2,7 @@
 //! validation cases, writes `DIR/validation.md`, `DIR/results.json` and one PNG per case,
 //! and exits 1 if a metric misses its tolerance (2 on bad arguments).
 
-use crate::validation::{self, Level, cases, report};
+use crate::validation::{self, cases, report};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -42,24 +42,12 @@ pub fn validate(args: &ValidateArgs) -> i32 {
         }
         return 0;
     }
-    if let Err(e) = std::fs::create_dir_all(&args.out) {
-        eprintln!(
-            "error: --out {}: cannot create the folder: {e}",
-            args.out.display()
-        );
-        return 2;
-    }
-    let pool = match super::thread_pool(args.threads) {
-        Ok(p) => p,
+    let (pool, level) = match super::batch_setup(&args.out, args.threads, args.quick) {
+        Ok(s) => s,
         Err(e) => {
             eprintln!("error: {e}");
             return 2;
         }
-    };
-    let level = if args.quick {
-        Level::Quick
-    } else {
-        Level::Full
     };
     let order: Vec<&str> = cases::all().iter().map(|c| c.name).collect();
     let mut missed = 0;
