@@ -1,5 +1,6 @@
 //! Micro-benchmarks of the step's parts on Case 1 at the paper's resolution (5,190
-//! particles): neighbour grid (gather + sort), ghost generation, neighbour lists, the
+//! particles): neighbour grid (gather, and gather + sort on a rebuild), ghost generation
+//! and neighbour lists (both on a rebuild), the
 //! continuity + momentum pair loop, free-surface detection, APD, VXSPH, and one full step.
 //! Each part runs alone on a state prepared by 20 full steps.
 //!
@@ -26,9 +27,16 @@ fn parts(c: &mut Criterion) {
         let w = &mut sim.world;
         let mut g = c.benchmark_group("case1");
         g.sample_size(30);
-        g.bench_function("neighbour grid: gather + sort", |b| {
+        g.bench_function("neighbour grid: gather (lists kept)", |b| {
             b.iter(|| w.run_system_once(neighbour_grid::sort_into_cells).unwrap())
         });
+        g.bench_function("neighbour grid: gather + sort (rebuild)", |b| {
+            b.iter(|| {
+                w.resource_mut::<NeighbourGrid>().request_rebuild();
+                w.run_system_once(neighbour_grid::sort_into_cells).unwrap()
+            })
+        });
+        // The grid is now marked rebuilt: the ghost and list systems below do their work.
         g.bench_function("ghosts: build + bin", |b| {
             b.iter(|| w.run_system_once(free_slip_walls::build_ghosts).unwrap())
         });

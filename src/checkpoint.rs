@@ -4,25 +4,32 @@
 //!
 //! What is saved is what the next step reads: every particle's position, velocity, density,
 //! pressure and phase (by particle id), the step and time, the output frame count and the
-//! wall-contact count. Everything else is rebuilt each step (cell order, ghosts, neighbour
-//! lists, pressures from the equation of state). The scene text (after `--set`) is stored
-//! too: a checkpoint only resumes the scene it was written for.
+//! wall-contact count, and the neighbour grid's state: each particle's position when the
+//! grid was last rebuilt and at the last gather. From those, [`Checkpoint::restore`]
+//! rebuilds the cell order, the ghost set and the neighbour lists exactly as the
+//! uninterrupted run holds them (they are kept over several steps, and the order of every
+//! pair sum follows them). The pressures come from the equation of state. The scene text
+//! (after `--set`) is stored too: a checkpoint only resumes the scene it was written for.
 //!
 //! Layout, little-endian: `SLOSHCKP`, format version (u32), payload length (u64), CRC-32 of
-//! the payload (u32), payload.
+//! the payload (u32), payload. Version 1 (no grid state) still resumes: the grid is then
+//! rebuilt at the first step, a continuation equal to round-off, not bit for bit.
 
 use crate::clock::SimClock;
 use crate::diagnostics::RunStatus;
 use crate::math::{Real, Vec2};
+use crate::neighbours::NeighbourGrid;
 use crate::output::OutputClock;
-use crate::particles::{Density, ParticleId, Phase, Position, Pressure, Velocity};
+use crate::particles::{Density, ParticleId, ParticleStore, Phase, Position, Pressure, Velocity};
 use crate::simulation::Simulation;
-use crate::systems::free_slip_walls::WallContacts;
+use crate::systems::free_slip_walls::{self, WallContacts};
+use crate::systems::neighbour_grid;
+use bevy_ecs::system::RunSystemOnce;
 use std::io::Write;
 use std::path::Path;
 
 const MAGIC: &[u8; 8] = b"SLOSHCKP";
-const VERSION: u32 = 1;
+const VERSION: u32 = 2;
 
 /// One particle's saved state.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,6 +53,9 @@ pub struct Checkpoint {
     output_frames: u64,
     wall_reflections: u64,
     particles: Vec<Saved>,
+    /// By particle id: position at the last grid rebuild and at the last gather; empty
+    /// before the first step (or from a version 1 file).
+    grid: Vec<(Vec2, Vec2)>,
 }
 
 impl Checkpoint {
@@ -80,6 +90,15 @@ impl Checkpoint {
                 phase: *phase,
             };
         }
+        let store = sim.world.resource::<ParticleStore>();
+        let nb = sim.world.resource::<NeighbourGrid>();
+        let mut grid = Vec::new();
+        if nb.binned_pos.len() == n && nb.gathered_pos.len() == n {
+            grid.resize(n, (Vec2::ZERO, Vec2::ZERO));
+            for (k, &id) in store.id.iter().enumerate() {
+                grid[id as usize] = (nb.binned_pos[k], nb.gathered_pos[k]);
+            }
+        }
         Self {
             scene_text: scene_text.to_string(),
             step: clock.step,
@@ -93,6 +112,7 @@ impl Checkpoint {
                 .get_resource::<WallContacts>()
                 .map_or(0, |c| c.total),
             particles,
+            grid,
         }
     }
 
@@ -133,8 +153,36 @@ impl Checkpoint {
         if let Some(mut c) = sim.world.get_resource_mut::<WallContacts>() {
             c.total = self.wall_reflections;
         }
+        if !self.grid.is_empty() {
+            self.restore_grid(sim);
+        }
         sim.world.resource_mut::<RunStatus>().initialised = true;
         Ok(())
+    }
+
+    /// Rebuilds the grid, ghosts and lists from the positions of the last rebuild, as the
+    /// uninterrupted run built them, then puts the current positions back.
+    fn restore_grid(&self, sim: &mut Simulation) {
+        let set_positions = |sim: &mut Simulation, at: &dyn Fn(usize) -> Vec2| {
+            let mut query = sim.world.query::<(&ParticleId, &mut Position)>();
+            for (id, mut pos) in query.iter_mut(&mut sim.world) {
+                pos.0 = at(id.0 as usize);
+            }
+        };
+        set_positions(sim, &|id| self.grid[id].0);
+        sim.world.resource_mut::<NeighbourGrid>().request_rebuild();
+        let world = &mut sim.world;
+        let built = world
+            .run_system_once(neighbour_grid::sort_into_cells)
+            .and_then(|()| world.run_system_once(free_slip_walls::build_ghosts))
+            .and_then(|()| world.run_system_once(neighbour_grid::build_neighbour_lists));
+        built.expect("the grid systems take only resources the core inserts");
+        set_positions(sim, &|id| self.particles[id].pos);
+        let slots = sim.world.resource::<ParticleStore>().slot_of_id.clone();
+        let mut nb = sim.world.resource_mut::<NeighbourGrid>();
+        for (id, &(_, gathered)) in self.grid.iter().enumerate() {
+            nb.gathered_pos[slots[id] as usize] = gathered;
+        }
     }
 
     fn payload(&self) -> Vec<u8> {
@@ -151,6 +199,12 @@ impl Checkpoint {
                 b.extend_from_slice(&v.to_le_bytes());
             }
             b.push(s.phase as u8);
+        }
+        b.extend_from_slice(&(self.grid.len() as u64).to_le_bytes());
+        for (binned, gathered) in &self.grid {
+            for v in [binned.x, binned.y, gathered.x, gathered.y] {
+                b.extend_from_slice(&v.to_le_bytes());
+            }
         }
         b
     }
@@ -178,7 +232,7 @@ impl Checkpoint {
             return Err("not a slosh-ecs checkpoint".into());
         }
         let version = u32::from_le_bytes(bytes[8..12].try_into().unwrap());
-        if version != VERSION {
+        if version != VERSION && version != 1 {
             return Err(format!(
                 "checkpoint format version {version}, this build reads {VERSION}"
             ));
@@ -220,6 +274,17 @@ impl Checkpoint {
                 phase,
             });
         }
+        let mut grid = Vec::new();
+        if version >= 2 {
+            let m = r.u64()? as usize;
+            if m != 0 && m != n {
+                return Err(format!("corrupt: grid state for {m} of {n} particles"));
+            }
+            for _ in 0..m {
+                let v: Vec<Real> = (0..4).map(|_| r.f64()).collect::<Result<_, _>>()?;
+                grid.push((Vec2::new(v[0], v[1]), Vec2::new(v[2], v[3])));
+            }
+        }
         Ok(Self {
             scene_text,
             step,
@@ -227,6 +292,7 @@ impl Checkpoint {
             output_frames,
             wall_reflections,
             particles,
+            grid,
         })
     }
 }

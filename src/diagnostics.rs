@@ -98,10 +98,10 @@ pub fn check_state(
             Some(fail(
                 k,
                 format!(
-                    "moved {:.3e} m in one step, more than half the neighbour-grid skin ({max_move:.3e} m)",
+                    "moved {:.3e} m since the neighbour lists were built, more than half their skin ({max_move:.3e} m)",
                     (p - grid.binned_pos[k]).length()
                 ),
-                "Δt above the CFL limit for this speed",
+                "Δt above the CFL limit for this speed, or a system that moves particles by more than the grid's jump margin in one step",
             ))
         } else {
             None

@@ -55,6 +55,14 @@ impl Plugin for ApdPlugin {
             max_shift: self.max_shift,
             shift: Vec::new(),
         });
+        // A shift is a jump beyond the motion with the velocity: the kept neighbour lists
+        // must allow for the largest (uncapped: any, so rebuild every step).
+        let mut grid = sim.world.resource_mut::<NeighbourGrid>();
+        grid.jump_margin = if self.max_shift > 0.0 {
+            grid.jump_margin.max(self.max_shift)
+        } else {
+            0.5 * grid.skin
+        };
         sim.add_systems(Step, apd.in_set(StepSet::Shifting));
     }
 }

@@ -4,8 +4,8 @@
 //! gets a mirror image across that wall, and a corner image across both walls near a corner.
 //! A ghost carries its source's density, mass and pressure; its velocity is mirrored (normal
 //! component reversed, tangential kept), which makes the wall free-slip and impermeable. The
-//! ghosts are rebuilt every step in a dense buffer, binned into the neighbour grid, and
-//! refreshed from their sources before each use.
+//! ghosts are decided in a dense buffer whenever the neighbour grid is rebuilt, binned into
+//! it, and refreshed from their sources before each use.
 //!
 //! Ghost pressure (the paper is silent): with [`WallPressure::BodyForce`] (the default) a
 //! ghost's pressure is its source's plus ρ f·(r_ghost − r_source), f = (−ẍ_T, −g), where
@@ -92,7 +92,10 @@ pub struct GhostScratch {
     cursor: Vec<u32>,
 }
 
-/// Decides the ghosts of this step and sorts them into the grid cells.
+/// Decides the ghosts and sorts them into the grid cells, when the grid was rebuilt: the
+/// ghost set holds until the next rebuild (every particle within support + skin/2 of a wall
+/// at the build has its images, and none moves more than skin/2 before the next), and the
+/// images follow their sources through [`mirror_ghosts`].
 pub fn build_ghosts(
     store: Res<ParticleStore>,
     mut ghosts: ResMut<GhostParticles>,
@@ -100,6 +103,9 @@ pub fn build_ghosts(
     tank: Res<Tank>,
     mut scratch: Local<GhostScratch>,
 ) {
+    if !grid.rebuilt {
+        return;
+    }
     let scratch = &mut *scratch;
     let reach = grid.support + 0.5 * grid.skin;
     scratch.images.clear();

@@ -1,9 +1,13 @@
-//! Neighbour grid: gathers the particle entities into the cell-sorted store, once per step.
+//! Neighbour grid: gathers the particle entities into the cell-sorted store, once per step,
+//! and rebuilds the grid when the particles have moved too far for the kept lists.
 //!
-//! A stable counting sort by cell (O(N), no allocation after the first step) decides each
-//! particle's slot; the components are then copied straight into their slots, so gathering
-//! and sorting are one pass. Once the ghosts are binned, one scan of the cell blocks builds
-//! the neighbour lists that every pair loop of the step walks.
+//! Every step gathers position, velocity, density, pressure, mass and phase into each
+//! particle's slot, measuring how far it moved. When the grid must be rebuilt (see
+//! [`NeighbourGrid::needs_rebuild`]), a stable counting sort by cell (O(N), no allocation
+//! after the first step) decides new slots and the components are copied straight into
+//! them, so gathering and sorting are one pass; the ghosts are then re-decided and binned,
+//! and one scan of the cell blocks builds the neighbour lists that every pair loop walks
+//! until the next rebuild.
 
 use crate::neighbours::NeighbourGrid;
 use crate::particles::GhostParticles;
@@ -37,29 +41,63 @@ pub struct SortScratch {
     cursor: Vec<u32>,
 }
 
+/// The components the gather reads.
+type Gathered<'a> = (
+    &'a ParticleId,
+    &'a Position,
+    &'a Velocity,
+    &'a Density,
+    &'a Pressure,
+    &'a Mass,
+    &'a Phase,
+);
+
 /// Gathers position, velocity, density, pressure, mass and phase of every particle entity
-/// into the store in cell order (the pressure too, so that the initial state, before any
-/// equation-of-state evaluation, keeps its hydrostatic pressure), and records the binning positions for the skin check.
+/// into the store (the pressure too, so that the initial state, before any
+/// equation-of-state evaluation, keeps its hydrostatic pressure), and, when the particles
+/// have moved too far for the kept neighbour lists, re-sorts them by cell and marks the grid
+/// rebuilt.
 pub fn sort_into_cells(
     mut grid: ResMut<NeighbourGrid>,
     mut store: ResMut<ParticleStore>,
-    particles: Query<(
-        &ParticleId,
-        &Position,
-        &Velocity,
-        &Density,
-        &Pressure,
-        &Mass,
-        &Phase,
-    )>,
+    particles: Query<Gathered>,
     mut scratch: Local<SortScratch>,
 ) {
-    let n = store.len();
+    let store = &mut *store;
     let scratch = &mut *scratch;
+    grid.rebuilt = false;
+    let binned = &grid.binned_pos;
+    let kept = binned.len() == store.len() && grid.gathered_pos.len() == store.len();
+    let (mut farthest, mut last_move) = (0.0 as Real, 0.0 as Real);
+    for row in &particles {
+        let k = store.slot_of_id[row.0.0 as usize] as usize;
+        let p = row.1.0;
+        if kept {
+            last_move = last_move.max((p - grid.gathered_pos[k]).length_squared());
+            farthest = farthest.max((p - binned[k]).length_squared());
+        }
+        write_slot(store, k, row);
+    }
+    if grid.needs_rebuild(farthest.sqrt(), last_move.sqrt()) {
+        rebuild(&mut grid, store, &particles, scratch);
+    }
+    grid.gathered_pos.clear();
+    grid.gathered_pos.extend_from_slice(&store.pos);
+}
+
+/// Re-sorts the particles by cell: new slots by a stable counting sort, the components
+/// copied straight into them; marks the grid rebuilt.
+fn rebuild(
+    grid: &mut NeighbourGrid,
+    store: &mut ParticleStore,
+    particles: &Query<Gathered>,
+    scratch: &mut SortScratch,
+) {
+    let n = store.len();
     scratch.cell_of_id.resize(n, 0);
     scratch.slot_of_id.resize(n, 0);
     scratch.cursor.resize(grid.cell_count(), 0);
-    for (id, pos, ..) in &particles {
+    for (id, pos, ..) in particles {
         scratch.cell_of_id[id.0 as usize] = grid.cell_of(pos.0) as u32;
     }
     NeighbourGrid::counting_sort(
@@ -68,27 +106,36 @@ pub fn sort_into_cells(
         &mut scratch.cursor,
         &mut scratch.slot_of_id,
     );
-    let store = &mut *store;
-    for (id, pos, vel, rho, pressure, mass, phase) in &particles {
-        let k = scratch.slot_of_id[id.0 as usize] as usize;
-        store.id[k] = id.0;
-        store.slot_of_id[id.0 as usize] = k as u32;
-        store.pos[k] = pos.0;
-        store.vel[k] = vel.0;
-        store.rho[k] = rho.0;
-        store.pressure[k] = pressure.0;
-        store.mass[k] = mass.0;
-        store.phase[k] = *phase;
+    for row in particles {
+        let id = row.0.0 as usize;
+        let k = scratch.slot_of_id[id] as usize;
+        store.id[k] = id as u32;
+        store.slot_of_id[id] = k as u32;
+        write_slot(store, k, row);
     }
-    grid.binned_pos.clear();
-    grid.binned_pos.extend_from_slice(&store.pos);
+    grid.mark_rebuilt(&store.pos);
 }
 
-/// Lists every particle's neighbours (fluid and ghosts) for the pair loops of this step.
+/// Copies one particle's components into store slot `k`.
+#[inline]
+fn write_slot(store: &mut ParticleStore, k: usize, row: Gathered<'_>) {
+    let (_, pos, vel, rho, pressure, mass, phase) = row;
+    store.pos[k] = pos.0;
+    store.vel[k] = vel.0;
+    store.rho[k] = rho.0;
+    store.pressure[k] = pressure.0;
+    store.mass[k] = mass.0;
+    store.phase[k] = *phase;
+}
+
+/// Lists every particle's neighbours (fluid and ghosts) for the pair loops until the next
+/// rebuild.
 pub fn build_neighbour_lists(
     mut grid: ResMut<NeighbourGrid>,
     store: Res<ParticleStore>,
     ghosts: Res<GhostParticles>,
 ) {
-    grid.build_lists(&store.pos, &ghosts.pos);
+    if grid.rebuilt {
+        grid.build_lists(&store.pos, &ghosts.pos);
+    }
 }

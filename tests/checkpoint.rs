@@ -2,6 +2,7 @@
 //! mismatched checkpoint is an error that says so.
 
 use slosh_ecs::checkpoint::Checkpoint;
+use slosh_ecs::particles::{GhostParticles, ParticleStore};
 use slosh_ecs::prelude::*;
 
 mod common;
@@ -14,18 +15,44 @@ fn resumed_run_is_bitwise_identical() {
     );
     let dir = common::temp_dir("checkpoint_lib");
     let path = dir.join("a.ckpt");
+    // Checkpoint before a step that keeps the neighbour lists (they are rebuilt only every
+    // few steps), so that the resumed run must restore them as they were.
+    let rebuilds = |sim: &Simulation| sim.world.resource::<NeighbourGrid>().rebuilds;
+    let mut scout = Simulation::from_scene(&scene);
+    scout.run_steps(150).unwrap();
+    let at = loop {
+        let before = rebuilds(&scout);
+        scout.run_steps(1).unwrap();
+        if rebuilds(&scout) == before {
+            break scout.clock().step - 1;
+        }
+    };
     let mut straight = Simulation::from_scene(&scene);
-    straight.run_steps(150).unwrap();
+    straight.run_steps(at).unwrap();
     Checkpoint::capture(&mut straight, "scene")
         .write(&path)
         .unwrap();
-    straight.run_steps(150).unwrap();
+    let grid_state = |sim: &Simulation| {
+        let w = &sim.world;
+        (
+            w.resource::<ParticleStore>().id.clone(),
+            w.resource::<GhostParticles>().source.clone(),
+            w.resource::<NeighbourGrid>().listed_pairs(),
+            w.resource::<NeighbourGrid>().binned_pos.clone(),
+        )
+    };
+    let kept = grid_state(&straight);
+    straight.run_steps(300 - at).unwrap();
 
     let ckpt = Checkpoint::read(&path).unwrap();
-    assert_eq!(ckpt.step, 150);
+    assert_eq!(ckpt.step, at);
     let mut resumed = Simulation::from_scene(&scene);
     ckpt.restore(&mut resumed).unwrap();
-    resumed.run_steps(150).unwrap();
+    assert!(
+        grid_state(&resumed) == kept,
+        "the restored cell order, ghosts and lists differ from the run's"
+    );
+    resumed.run_steps(300 - at).unwrap();
     assert_eq!(resumed.clock().step, 300);
     assert_eq!(straight.state_hash(), resumed.state_hash());
 }

@@ -73,6 +73,7 @@ pub fn bench(args: &BenchArgs) -> i32 {
             eprintln!("error: the warm-up failed at {d}");
             return 1;
         }
+        let rebuilds_before = sim.world.resource::<NeighbourGrid>().rebuilds;
         let start = Instant::now();
         if let Err(d) = sim.run_steps(args.steps) {
             eprintln!("error: the run failed at {d}");
@@ -90,6 +91,7 @@ pub fn bench(args: &BenchArgs) -> i32 {
             sim.world.resource::<NeighbourGrid>().listed_pairs() as u64
         };
         let steps = args.steps as f64;
+        let rebuilds = sim.world.resource::<NeighbourGrid>().rebuilds - rebuilds_before;
         let json = serde_json::json!({
             "scene": args.scene.display().to_string(),
             "scale": args.scale,
@@ -101,6 +103,7 @@ pub fn bench(args: &BenchArgs) -> i32 {
             "steps_per_s": steps / wall,
             "particle_steps_per_s": steps * particles / wall,
             "pair_evaluations_per_s": 2.0 * pairs as f64 * steps / wall,
+            "steps_per_neighbour_rebuild": steps / rebuilds.max(1) as f64,
             "threads": rayon::current_num_threads(),
             "peak_rss_bytes": peak_rss_bytes(),
             "bytes_per_particle": peak_rss_bytes() as f64 / particles,

@@ -1,15 +1,21 @@
 //! The neighbour grid: a uniform cell grid over the tank and its ghost margin, with the
 //! particles physically sorted by cell, and the per-step neighbour lists built from it.
 //!
-//! The grid is rebuilt once per step (by `systems/neighbour_grid.rs`); one scan of the 3 × 3
-//! cell blocks then lists, for every particle, the fluid particles and ghosts within the
-//! support plus a *skin*. The five pair passes of a step (two evaluations, free-surface
-//! detection, corrections) walk these short lists instead of scanning the cell blocks again:
-//! the blocks hold about 3.5 times more candidates than neighbours, and that rejection test,
-//! unpredictable for the branch predictor, was most of the cost (see docs/performance.md).
-//! The lists are flat arrays of fixed stride, reused every step (no allocation once sized).
-//! The skin lets particles move during the step without a pair being missed; the diagnostics
-//! check that no particle moved more than half the skin since the lists were built.
+//! When the grid is rebuilt (by `systems/neighbour_grid.rs`), the particles are re-sorted
+//! by cell and one scan of the 3 × 3 cell blocks lists, for every particle, the fluid
+//! particles and ghosts within the support plus a *skin*. The pair passes of a step (two
+//! evaluations, free-surface detection, corrections) walk these short lists instead of
+//! scanning the cell blocks again: the blocks hold about 3.5 times more candidates than
+//! neighbours, and that rejection test, unpredictable for the branch predictor, was most of
+//! the cost (see docs/performance.md). The lists are flat arrays of fixed stride (no
+//! allocation once sized).
+//!
+//! The lists stay valid while no particle has moved more than half the skin since they were
+//! built (no pair can then have closed in from beyond support + skin to inside the support),
+//! so they are kept for as many steps as that allows (Verlet lists): the grid is rebuilt
+//! only when a particle's displacement since the build, plus twice the largest one-step move
+//! of the last step and the [`NeighbourGrid::jump_margin`], would pass half the skin during
+//! the coming step. The diagnostics check the invariant itself after every step.
 
 use crate::math::{Real, Vec2};
 use crate::particles::FieldView;
@@ -40,6 +46,21 @@ pub struct NeighbourGrid {
     pub ghost_start: Vec<u32>,
     /// Positions of the fluid particles when the grid was built (for the skin check).
     pub binned_pos: Vec<Vec2>,
+    /// Positions at the last gather, by slot (the start of the running or the last step):
+    /// the reference for the largest one-step move.
+    pub gathered_pos: Vec<Vec2>,
+    /// Whether this step's gather rebuilt the grid (re-sorted the particles); the ghost set
+    /// and the neighbour lists are rebuilt with it, and kept otherwise.
+    pub rebuilt: bool,
+    /// Rebuilds since the start of the run.
+    pub rebuilds: u64,
+    /// The largest displacement in one step that a system may add beyond the motion with the
+    /// velocity (shifting, wall reflection) [m]. Starts at an eighth of the skin; a system
+    /// that moves particles further raises it in its plugin (APD raises it to its cap, or to
+    /// half the skin, a rebuild every step, when uncapped).
+    pub jump_margin: Real,
+    /// No rebuild yet, or one requested: the next gather rebuilds.
+    stale: bool,
     /// Entries per particle in the neighbour lists.
     stride: usize,
     /// Fluid neighbours of store slot i: `fluid_list[i*stride..][..fluid_len[i]]`.
@@ -69,12 +90,40 @@ impl NeighbourGrid {
             fluid_start: vec![0; nx * nz + 1],
             ghost_start: vec![0; nx * nz + 1],
             binned_pos: Vec::new(),
+            gathered_pos: Vec::new(),
+            rebuilt: false,
+            rebuilds: 0,
+            jump_margin: skin / 8.0,
+            stale: true,
             stride: 64,
             fluid_list: Vec::new(),
             fluid_len: Vec::new(),
             ghost_list: Vec::new(),
             ghost_len: Vec::new(),
         }
+    }
+
+    /// Makes the next gather rebuild the grid, the ghosts and the lists (for a state changed
+    /// from outside the step, and for benchmarks of the rebuild).
+    pub fn request_rebuild(&mut self) {
+        self.stale = true;
+    }
+
+    /// Whether the grid must be rebuilt before the coming step: never built, rebuild
+    /// requested, or `farthest` (the largest displacement of a particle since the build) plus
+    /// twice `last_move` (the largest one-step displacement, measured over the last step) and
+    /// the jump margin could pass half the skin during the step.
+    pub fn needs_rebuild(&self, farthest: Real, last_move: Real) -> bool {
+        self.stale || farthest + 2.0 * last_move + self.jump_margin > 0.5 * self.skin
+    }
+
+    /// Records that the grid was rebuilt from `pos` (the sorted positions).
+    pub fn mark_rebuilt(&mut self, pos: &[Vec2]) {
+        self.binned_pos.clear();
+        self.binned_pos.extend_from_slice(pos);
+        self.stale = false;
+        self.rebuilt = true;
+        self.rebuilds += 1;
     }
 
     /// Number of cells.

@@ -1,4 +1,4 @@
-//! The ghost (mirror) particles of the free-slip walls: a dense buffer rebuilt every step,
+//! The ghost (mirror) particles of the free-slip walls: a dense buffer rebuilt with the grid,
 //! never entities.
 
 use super::{FieldView, ParticleStore};
