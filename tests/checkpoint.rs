@@ -137,3 +137,43 @@ fn command_line_checkpoint_resume_and_bad_checkpoints() {
     assert_eq!(code, 2);
     assert!(err.contains("truncated"), "{err}");
 }
+
+#[test]
+fn version_1_checkpoint_without_grid_state_still_resumes() {
+    let scene = common::scene(
+        "case1.ron",
+        &["fluid.spacing=0.03", "scheme.time_step=4e-4"],
+    );
+    let dir = common::temp_dir("checkpoint_v1");
+    let (v2, v1) = (dir.join("v2.ckpt"), dir.join("v1.ckpt"));
+    let mut straight = Simulation::from_scene(&scene);
+    straight.run_steps(100).unwrap();
+    Checkpoint::capture(&mut straight, "scene")
+        .write(&v2)
+        .unwrap();
+    straight.run_steps(50).unwrap();
+    // The same file as version 1 wrote it: no grid section at the end of the payload
+    // (its particle count, then two positions per particle).
+    let bytes = std::fs::read(&v2).unwrap();
+    let n = straight.particle_count();
+    let payload = &bytes[24..bytes.len() - 8 - 32 * n];
+    let mut old = b"SLOSHCKP".to_vec();
+    old.extend_from_slice(&1u32.to_le_bytes());
+    old.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    old.extend_from_slice(&crc32fast::hash(payload).to_le_bytes());
+    old.extend_from_slice(payload);
+    std::fs::write(&v1, old).unwrap();
+
+    let ckpt = Checkpoint::read(&v1).unwrap();
+    let mut resumed = Simulation::from_scene(&scene);
+    ckpt.restore(&mut resumed).unwrap();
+    resumed.run_steps(50).unwrap();
+    // The grid is rebuilt at the first step: the same flow, to round-off.
+    let centre = |sim: &mut Simulation| {
+        let mut q = sim.world.query::<&Position>();
+        let ps: Vec<_> = q.iter(&sim.world).map(|p| p.0).collect();
+        ps.iter().copied().sum::<glam::DVec2>() / ps.len() as f64
+    };
+    let (a, b) = (centre(&mut straight), centre(&mut resumed));
+    assert!((a - b).length() < 1e-9, "{a} against {b}");
+}
