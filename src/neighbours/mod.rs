@@ -261,9 +261,10 @@ impl NeighbourGrid {
         let r2max = self.support * self.support;
         let base = i * self.stride;
         for (list, len, view) in [
-            (&self.fluid_list, &self.fluid_len, fluid),
-            (&self.ghost_list, &self.ghost_len, ghosts),
+            (&self.fluid_list, &self.fluid_len, fluid.trimmed()),
+            (&self.ghost_list, &self.ghost_len, ghosts.trimmed()),
         ] {
+            let view = &view;
             for &j in &list[base..base + len[i] as usize] {
                 let j = j as usize;
                 let r_ij = p - view.pos[j];

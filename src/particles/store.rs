@@ -60,6 +60,26 @@ pub struct FieldView<'a> {
     pub volume: &'a [Real],
 }
 
+impl FieldView<'_> {
+    /// The same view with every field cut to the length of `pos`, so that in a pair loop
+    /// the one bounds check of `pos[j]` covers every field (the compiler then drops the
+    /// others, which shortens the loop body: docs/performance.md).
+    #[inline(always)]
+    pub fn trimmed(&self) -> Self {
+        let n = self.pos.len();
+        FieldView {
+            pos: self.pos,
+            vel: &self.vel[..n],
+            rho: &self.rho[..n],
+            mass: &self.mass[..n],
+            pressure: &self.pressure[..n],
+            sound_speed: &self.sound_speed[..n],
+            pressure_term: &self.pressure_term[..n],
+            volume: &self.volume[..n],
+        }
+    }
+}
+
 impl ParticleStore {
     /// A store for `n` particles, all fields zero.
     pub fn with_len(n: usize) -> Self {
