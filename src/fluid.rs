@@ -43,7 +43,7 @@ impl Fluid {
     /// Tait equation of state, paper Eq. 4: p = (ρ₀c₀²/γ) [(ρ/ρ₀)^γ − 1].
     #[inline]
     pub fn pressure(&self, rho: Real) -> Real {
-        self.stiffness() * ((rho / self.rest_density).powf(self.gamma) - 1.0)
+        self.stiffness() * (power(rho / self.rest_density, self.gamma) - 1.0)
     }
 
     /// The density at which Eq. 4 gives pressure `p`.
@@ -54,6 +54,17 @@ impl Fluid {
     /// Local speed of sound cᵢ = c₀ (ρᵢ/ρ₀)^((γ−1)/2).
     #[inline]
     pub fn local_sound_speed(&self, rho: Real) -> Real {
-        self.sound_speed * (rho / self.rest_density).powf(0.5 * (self.gamma - 1.0))
+        self.sound_speed * power(rho / self.rest_density, 0.5 * (self.gamma - 1.0))
+    }
+}
+
+/// x^e, by multiplications when e is a small whole number (the paper's γ = 7 and
+/// (γ − 1)/2 = 3): `powf` was 2.4 % of a Case 1 step, for two calls per particle.
+#[inline]
+fn power(x: Real, e: Real) -> Real {
+    if e.fract() == 0.0 && (0.0..=16.0).contains(&e) {
+        x.powi(e as i32)
+    } else {
+        x.powf(e)
     }
 }

@@ -97,3 +97,16 @@ fn tait_equation_of_state() {
     assert!((f.local_sound_speed(1000.0) - 40.0).abs() < 1e-12);
     assert!((f.local_sound_speed(1010.0) - 40.0 * 1.01f64.powi(3)).abs() < 1e-9);
 }
+
+#[test]
+fn tait_equation_of_state_with_a_fractional_exponent() {
+    // γ = 7 takes the multiplication path; a fractional γ the general power.
+    let scene = common::scene("case1.ron", &["scheme.gamma=7.5"]);
+    let f = Fluid::from_scene(&scene);
+    let b = 1000.0 * 40.0 * 40.0 / 7.5;
+    assert!((f.pressure(1010.0) - b * (1.01f64.powf(7.5) - 1.0)).abs() < 1e-6);
+    assert!((f.local_sound_speed(1010.0) - 40.0 * 1.01f64.powf(3.25)).abs() < 1e-9);
+    for p in [100.0, 2943.0] {
+        assert!((f.pressure(f.density_at_pressure(p)) - p).abs() < 1e-6 * p);
+    }
+}
