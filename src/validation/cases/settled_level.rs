@@ -135,9 +135,21 @@ pub fn run(level: Level) -> CaseRun {
             "settled level, global APD minus local APD",
             1000.0 * (global.settled() - local.settled()),
             "mm",
-            Tolerance::AtLeast(0.0),
-            "the paper's Fig. 1: the global u_max coefficient raises the level, the local \
-             one does not",
+            match level {
+                Level::Full => Tolerance::AtLeast(0.0),
+                Level::Quick => Tolerance::AtLeast(-250.0 * spacing),
+            },
+            match level {
+                Level::Full => "the paper's Fig. 1: the global u_max coefficient raises the \
+                                level, the local one does not"
+                    .to_string(),
+                Level::Quick => format!(
+                    "at Δx = {spacing} m after {end} s the water still moves and the sign is \
+                     not resolved (a change of summation order alone moved the difference by \
+                     0.9 mm): only a drop beyond the level's resolution Δx/4 fails; the sign \
+                     is the full level's test"
+                ),
+            },
         ),
     ];
     let mut notes = vec![format!(
