@@ -71,7 +71,7 @@ pub fn markdown(results: &[&CaseResult]) -> String {
         "| case | level | metric | value | tolerance | pass | wall time | command |\n|---|---|---|---|---|---|---|---|"
     );
     for r in results {
-        let wall = format!("{:.0} s ({} threads)", r.wall_s, r.threads);
+        let wall = format!("{:.0} s ({})", r.wall_s, threads(r.threads));
         if r.failure.is_some() {
             let _ = writeln!(
                 md,
@@ -104,10 +104,10 @@ pub fn markdown(results: &[&CaseResult]) -> String {
         let _ = writeln!(md, "\n## {}: {}\n", r.name, r.title);
         let _ = writeln!(
             md,
-            "Level `{}`, {:.0} s wall on {} threads, revision `{}`. Reproduce: `{}`.\n",
+            "Level `{}`, {:.0} s wall on {}, revision `{}`. Reproduce: `{}`.\n",
             level_name(r.level),
             r.wall_s,
-            r.threads,
+            threads(r.threads),
             r.revision,
             r.command
         );
@@ -138,6 +138,15 @@ pub fn markdown(results: &[&CaseResult]) -> String {
         }
     }
     md
+}
+
+/// "1 thread", "2 threads".
+fn threads(n: usize) -> String {
+    if n == 1 {
+        "1 thread".to_string()
+    } else {
+        format!("{n} threads")
+    }
 }
 
 #[cfg(test)]
