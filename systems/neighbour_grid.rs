@@ -1,5 +1,5 @@
-//! Neighbour grid: gathers the particle entities into the cell-sorted store, once per step,
-//! and rebuilds the grid when the particles have moved too far for the kept lists.
+//! Neighbour grid: gathers the particle entities into the cell-sorted store every step, and
+//! rebuilds the grid when the particles have moved too far for the kept lists.
 //!
 //! Every step gathers position, velocity, density, pressure, mass and phase into each
 //! particle's slot, measuring how far it moved. When the grid must be rebuilt (see
@@ -15,7 +15,8 @@ use crate::particles::{Density, Mass, ParticleId, ParticleStore, Phase, Position
 use crate::prelude::*;
 use crate::schedule::Step;
 
-/// Sorts the particles into neighbour-grid cells at the start of every step.
+/// Gathers the particles into the store at the start of every step, and re-sorts them into
+/// neighbour-grid cells (and lists their neighbours) when the kept lists would no longer do.
 pub struct NeighbourGridPlugin;
 
 impl Plugin for NeighbourGridPlugin {

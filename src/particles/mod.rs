@@ -6,8 +6,9 @@
 //!
 //! The components hold the state between steps. Within a step the pair loops work on the
 //! [`ParticleStore`], a dense structure of arrays sorted by neighbour-grid cell, and on the
-//! [`GhostParticles`] buffer of wall mirrors; both are filled at the start of each step and
-//! the store is written back to the components at its end (see [`sync`]).
+//! [`GhostParticles`] buffer of wall mirrors. The store is filled at the start of each step
+//! and written back to the components at its end (see [`sync`]); the ghost set is decided
+//! when the neighbour grid is rebuilt and refreshed from its sources before each use.
 
 mod components;
 mod ghosts;
