@@ -61,12 +61,17 @@ impl QuinticKernel {
     }
 
     /// ∇ᵢW(rᵢⱼ) for the separation rᵢⱼ = rᵢ − rⱼ at distance r = |rᵢⱼ| > 0.
+    ///
+    /// 1/r is formed on its own and multiplied in, rather than dividing W′(r) by r: the
+    /// division then starts as soon as r is known, beside the polynomial, which shortens the
+    /// dependency chain the pair loops run at (docs/performance.md).
     #[inline(always)]
     pub fn gradient(&self, r_ij: Vec2, r: Real) -> Vec2 {
         if r <= 0.0 {
             return Vec2::ZERO;
         }
-        r_ij * (self.derivative(r) / r)
+        let inv_r = 1.0 / r;
+        r_ij * (self.derivative(r) * inv_r)
     }
 }
 

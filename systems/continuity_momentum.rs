@@ -71,13 +71,10 @@ pub fn continuity_momentum(
             let mut a = Vec2::ZERO;
             let mut div = 0.0;
             grid.for_each_neighbour(i, pos_i, &view, &ghost_view, |nb, j, r_ij, r| {
-                // The pair loop runs at the latency of its longest chain, not at the
-                // throughput of the units (docs/performance.md): 1/r starts as soon as r is
-                // known, beside the kernel polynomial, instead of dividing the polynomial,
-                // and Π's denominator uses r² as computed, not r·r after the square root.
+                // Π's denominator uses r² as computed, not r·r after the square root: the
+                // loop runs at the latency of its longest chain (docs/performance.md).
                 let r2 = r_ij.length_squared();
-                let inv_r = 1.0 / r;
-                let grad = r_ij * (kernel.derivative(r) * inv_r);
+                let grad = kernel.gradient(r_ij, r);
                 let u_ij = vel_i - nb.vel[j];
                 let dot = u_ij.dot(r_ij);
                 // Πᵢⱼ = −α μᵢⱼ (cᵢ + cⱼ)/(ρᵢ + ρⱼ), μᵢⱼ = h uᵢⱼ·rᵢⱼ/(r² + θh²), one division.
