@@ -21,10 +21,9 @@ use crate::math::{Real, Vec2};
 use crate::neighbours::NeighbourGrid;
 use crate::output::OutputClock;
 use crate::particles::{Density, ParticleId, ParticleStore, Phase, Position, Pressure, Velocity};
+use crate::schedule::NeighbourSearch;
 use crate::simulation::Simulation;
-use crate::systems::free_slip_walls::{self, WallContacts};
-use crate::systems::neighbour_grid;
-use bevy_ecs::system::RunSystemOnce;
+use crate::systems::free_slip_walls::WallContacts;
 use std::io::Write;
 use std::path::Path;
 
@@ -161,7 +160,8 @@ impl Checkpoint {
     }
 
     /// Rebuilds the grid, ghosts and lists from the positions of the last rebuild, as the
-    /// uninterrupted run built them, then puts the current positions back.
+    /// uninterrupted run built them (the [`NeighbourSearch`] schedule the steps run, so
+    /// whatever wall treatment the simulation has), then puts the current positions back.
     fn restore_grid(&self, sim: &mut Simulation) {
         let set_positions = |sim: &mut Simulation, at: &dyn Fn(usize) -> Vec2| {
             let mut query = sim.world.query::<(&ParticleId, &mut Position)>();
@@ -171,12 +171,7 @@ impl Checkpoint {
         };
         set_positions(sim, &|id| self.grid[id].0);
         sim.world.resource_mut::<NeighbourGrid>().request_rebuild();
-        let world = &mut sim.world;
-        let built = world
-            .run_system_once(neighbour_grid::sort_into_cells)
-            .and_then(|()| world.run_system_once(free_slip_walls::build_ghosts))
-            .and_then(|()| world.run_system_once(neighbour_grid::build_neighbour_lists));
-        built.expect("the grid systems take only resources the core inserts");
+        sim.world.run_schedule(NeighbourSearch);
         set_positions(sim, &|id| self.particles[id].pos);
         let slots = sim.world.resource::<ParticleStore>().slot_of_id.clone();
         let mut nb = sim.world.resource_mut::<NeighbourGrid>();

@@ -1,4 +1,4 @@
-//! The two schedules and their ordered system sets.
+//! The three schedules and their ordered system sets.
 //!
 //! One call of the [`Step`] schedule advances the simulation by one time step Δt. Its sets
 //! run in this order (each a hook a plugin can add systems to):
@@ -6,7 +6,7 @@
 //! | `StepSet`            | what runs there                                              |
 //! |----------------------|--------------------------------------------------------------|
 //! | `First`              | empty: user hook at the start of a step                      |
-//! | `NeighbourGrid`      | gather the entities into cell-sorted arrays; build ghosts    |
+//! | `NeighbourGrid`      | run the [`NeighbourSearch`] schedule                         |
 //! | `PredictorEvaluation`| run the [`Evaluation`] schedule at tⁿ (state n)              |
 //! | `Predict`            | predictor half step                                          |
 //! | `CorrectorEvaluation`| run the [`Evaluation`] schedule at tⁿ + Δt/2                 |
@@ -36,6 +36,17 @@
 //! | `Forces`         | body forces (gravity, tank inertia) and user forces          |
 //! | `Last`           | empty: user hook                                             |
 //!
+//! The neighbour search is a schedule of its own, [`NeighbourSearch`], with the sets of
+//! [`SearchSet`]: it runs once per step from `NeighbourGrid`, and once when a checkpoint is
+//! restored, so that a restored run rebuilds its cell order, ghosts and lists with exactly
+//! the systems its steps use (a user's own wall treatment included).
+//!
+//! | `SearchSet` | what runs there                                                      |
+//! |-------------|----------------------------------------------------------------------|
+//! | `Sort`      | gather the entities into the cell-sorted store; re-sort when needed  |
+//! | `Ghosts`    | decide and bin the ghost particles (after a re-sort)                 |
+//! | `Lists`     | build the neighbour lists (after a re-sort)                          |
+//!
 //! Before the first step the `Step` schedule runs once in *initialisation* mode: only
 //! `NeighbourGrid`, `Boundary`, `FreeSurface`, `WriteBack`, `Diagnostics`, `Probes` and
 //! `Output` run, so that the phases, the probes and the first output frame describe t = 0.
@@ -55,12 +66,16 @@ pub struct Step;
 #[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
 pub struct Evaluation;
 
+/// The schedule of the neighbour search; runs once per step, and on a checkpoint restore.
+#[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct NeighbourSearch;
+
 /// The ordered sets of the [`Step`] schedule (see the module docs for the order).
 #[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum StepSet {
     /// User hook at the start of a step.
     First,
-    /// Gather into cell order; ghosts.
+    /// The [`NeighbourSearch`] schedule: cell order, ghosts, neighbour lists.
     NeighbourGrid,
     /// First evaluation, at tⁿ.
     PredictorEvaluation,
@@ -109,6 +124,17 @@ pub enum EvalSet {
     Forces,
     /// User hook.
     Last,
+}
+
+/// The ordered sets of the [`NeighbourSearch`] schedule.
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum SearchSet {
+    /// Gather into the cell-sorted store; re-sort by cell when the lists would not do.
+    Sort,
+    /// Ghost particles of a re-sorted grid.
+    Ghosts,
+    /// Neighbour lists of a re-sorted grid.
+    Lists,
 }
 
 /// Run condition: true on real steps, false in the initialisation run.
@@ -182,5 +208,14 @@ pub fn evaluation_schedule() -> Schedule {
         )
             .chain(),
     );
+    schedule
+}
+
+/// The empty [`NeighbourSearch`] schedule with its sets ordered.
+pub fn neighbour_search_schedule() -> Schedule {
+    use SearchSet::*;
+    let mut schedule = Schedule::new(NeighbourSearch);
+    schedule.set_build_settings(settings());
+    schedule.configure_sets((Sort, Ghosts, Lists).chain());
     schedule
 }

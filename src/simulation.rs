@@ -7,7 +7,10 @@ use crate::fluid::Fluid;
 use crate::neighbours::NeighbourGrid;
 use crate::particles::{FluidLattice, GhostParticles, ParticleStore, spawn_fluid, sync};
 use crate::scene::Scene;
-use crate::schedule::{Evaluation, Step, StepSet, evaluation_schedule, step_schedule, stepping};
+use crate::schedule::{
+    Evaluation, NeighbourSearch, Step, StepSet, evaluation_schedule, neighbour_search_schedule,
+    step_schedule, stepping,
+};
 use crate::tank::{Tank, TankKinematics};
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{IntoScheduleConfigs, ScheduleLabel};
@@ -63,6 +66,7 @@ impl Simulation {
         spawn_fluid(&mut world, &lattice);
         world.add_schedule(step_schedule());
         world.add_schedule(evaluation_schedule());
+        world.add_schedule(neighbour_search_schedule());
         let mut sim = Self {
             world,
             plugins: Vec::new(),
@@ -70,6 +74,7 @@ impl Simulation {
         sim.add_systems(
             Step,
             (
+                run_neighbour_search.in_set(StepSet::NeighbourGrid),
                 run_evaluation::<true>.in_set(StepSet::PredictorEvaluation),
                 run_evaluation::<false>.in_set(StepSet::CorrectorEvaluation),
                 (advance_clock.run_if(stepping), sync::write_back)
@@ -222,6 +227,11 @@ impl Simulation {
             None => Ok(()),
         }
     }
+}
+
+/// Runs the [`NeighbourSearch`] schedule.
+fn run_neighbour_search(world: &mut World) {
+    world.run_schedule(NeighbourSearch);
 }
 
 /// Runs the [`Evaluation`] schedule as the predictor's (`PREDICTOR`) or corrector's.

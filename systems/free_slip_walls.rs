@@ -47,16 +47,12 @@ impl Plugin for FreeSlipWallsPlugin {
     fn build(&self, sim: &mut Simulation) {
         sim.insert_resource(GhostPressure(self.pressure));
         sim.insert_resource(WallContacts::default());
+        sim.add_systems(NeighbourSearch, build_ghosts.in_set(SearchSet::Ghosts));
         sim.add_systems(
             Step,
-            (
-                build_ghosts
-                    .in_set(StepSet::NeighbourGrid)
-                    .after(super::neighbour_grid::sort_into_cells),
-                (reflect_at_walls, mirror_ghosts)
-                    .chain()
-                    .in_set(StepSet::Boundary),
-            ),
+            (reflect_at_walls, mirror_ghosts)
+                .chain()
+                .in_set(StepSet::Boundary),
         );
         sim.add_systems(Evaluation, mirror_ghosts.in_set(EvalSet::Ghosts));
     }

@@ -4,8 +4,8 @@
 //!
 //! | file                     | plugin                     | set(s)                                | on when            |
 //! |--------------------------|----------------------------|---------------------------------------|--------------------|
-//! | `neighbour_grid.rs`      | [`NeighbourGridPlugin`]    | `StepSet::NeighbourGrid`              | always             |
-//! | `free_slip_walls.rs`     | [`FreeSlipWallsPlugin`]    | `NeighbourGrid`, `EvalSet::Ghosts`, `Boundary` | always    |
+//! | `neighbour_grid.rs`      | [`NeighbourGridPlugin`]    | `SearchSet::Sort`, `Lists`            | always             |
+//! | `free_slip_walls.rs`     | [`FreeSlipWallsPlugin`]    | `SearchSet::Ghosts`, `EvalSet::Ghosts`, `StepSet::Boundary` | always |
 //! | `tank_motion.rs`         | [`SwayMotionPlugin`]       | `EvalSet::TankMotion`, `StepSet::Probes` | `motion`        |
 //! | `equation_of_state.rs`   | [`TaitEquationOfStatePlugin`] | `EvalSet::EquationOfState`         | always             |
 //! | `continuity_momentum.rs` | [`ContinuityMomentumPlugin`] | `EvalSet::Rates`                    | always (Π with `viscosity`) |

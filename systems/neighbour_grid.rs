@@ -13,7 +13,6 @@ use crate::neighbours::NeighbourGrid;
 use crate::particles::GhostParticles;
 use crate::particles::{Density, Mass, ParticleId, ParticleStore, Phase, Position, Velocity};
 use crate::prelude::*;
-use crate::schedule::Step;
 
 /// Gathers the particles into the store at the start of every step, and re-sorts them into
 /// neighbour-grid cells (and lists their neighbours) when the kept lists would no longer do.
@@ -22,13 +21,10 @@ pub struct NeighbourGridPlugin;
 impl Plugin for NeighbourGridPlugin {
     fn build(&self, sim: &mut Simulation) {
         sim.add_systems(
-            Step,
+            NeighbourSearch,
             (
-                sort_into_cells.in_set(StepSet::NeighbourGrid),
-                build_neighbour_lists
-                    .in_set(StepSet::NeighbourGrid)
-                    .after(sort_into_cells)
-                    .after(super::free_slip_walls::build_ghosts),
+                sort_into_cells.in_set(SearchSet::Sort),
+                build_neighbour_lists.in_set(SearchSet::Lists),
             ),
         );
     }

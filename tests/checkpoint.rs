@@ -177,3 +177,37 @@ fn version_1_checkpoint_without_grid_state_still_resumes() {
     let (a, b) = (centre(&mut straight), centre(&mut resumed));
     assert!((a - b).length() < 1e-9, "{a} against {b}");
 }
+
+#[test]
+fn restore_rebuilds_with_the_simulations_own_systems() {
+    // A simulation without the stock walls: its steps never build ghosts, so neither may
+    // its restore (the restore runs the same neighbour-search schedule as the steps).
+    let scene = common::scene(
+        "case1.ron",
+        &["fluid.spacing=0.03", "scheme.time_step=4e-4"],
+    );
+    let without_walls = || {
+        let mut sim = Simulation::core(&scene);
+        for plugin in slosh_ecs::systems::plugins_for(&scene) {
+            if plugin.name() != "FreeSlipWallsPlugin" {
+                sim.add_boxed_plugin(plugin);
+            }
+        }
+        sim
+    };
+    let path = common::temp_dir("checkpoint_core").join("a.ckpt");
+    let mut straight = without_walls();
+    straight.run_steps(40).unwrap();
+    Checkpoint::capture(&mut straight, "scene")
+        .write(&path)
+        .unwrap();
+    straight.run_steps(20).unwrap();
+    let mut resumed = without_walls();
+    Checkpoint::read(&path)
+        .unwrap()
+        .restore(&mut resumed)
+        .unwrap();
+    assert_eq!(resumed.world.resource::<GhostParticles>().source.len(), 0);
+    resumed.run_steps(20).unwrap();
+    assert_eq!(straight.state_hash(), resumed.state_hash());
+}
