@@ -7,8 +7,11 @@
 //! evaluations, free-surface detection, corrections) walk these short lists instead of
 //! scanning the cell blocks again: the blocks hold about 3.5 times more candidates than
 //! neighbours, and that rejection test, unpredictable for the branch predictor, was most of
-//! the cost (see docs/performance.md). The lists are flat arrays of fixed stride (no
-//! allocation once sized).
+//! the cost (see docs/performance.md). The lists are compressed rows (each particle's
+//! entries back to back, no fixed stride) in blocks of [`LIST_BLOCK`] consecutive slots, one
+//! buffer per block, so that the blocks are built in parallel in one scan and a particle's
+//! lists cost what its neighbours need (about 4 bytes each), not the most any particle
+//! needs. The buffers keep their capacity over rebuilds (no allocation once grown).
 //!
 //! The lists stay valid while no particle has moved more than half the skin since they were
 //! built (no pair can then have closed in from beyond support + skin to inside the support),
@@ -24,6 +27,19 @@ use bevy_ecs::prelude::*;
 
 /// Skin added to the support radius, as a fraction of the support.
 pub const SKIN_FRACTION: Real = 0.1;
+
+/// Consecutive store slots whose neighbour lists share one buffer (a unit of parallel work
+/// for the list build).
+pub const LIST_BLOCK: usize = 512;
+
+/// Where slot i's lists lie in its block's buffer: fluid neighbours `fluid..ghost`, ghosts
+/// `ghost..end`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+struct ListBounds {
+    fluid: u32,
+    ghost: u32,
+    end: u32,
+}
 
 /// Cell grid with the slot ranges of fluid particles and of ghosts in each cell.
 #[derive(Resource, Debug, Clone)]
@@ -61,14 +77,10 @@ pub struct NeighbourGrid {
     pub jump_margin: Real,
     /// No rebuild yet, or one requested: the next gather rebuilds.
     stale: bool,
-    /// Entries per particle in the neighbour lists.
-    stride: usize,
-    /// Fluid neighbours of store slot i: `fluid_list[i*stride..][..fluid_len[i]]`.
-    fluid_list: Vec<u32>,
-    fluid_len: Vec<u32>,
-    /// Ghost neighbours of store slot i, likewise.
-    ghost_list: Vec<u32>,
-    ghost_len: Vec<u32>,
+    /// The list buffer of each block of [`LIST_BLOCK`] slots.
+    lists: Vec<Vec<u32>>,
+    /// Store slot i's lists in `lists[i / LIST_BLOCK]`.
+    bounds: Vec<ListBounds>,
 }
 
 impl NeighbourGrid {
@@ -95,11 +107,8 @@ impl NeighbourGrid {
             rebuilds: 0,
             jump_margin: skin / 8.0,
             stale: true,
-            stride: 64,
-            fluid_list: Vec::new(),
-            fluid_len: Vec::new(),
-            ghost_list: Vec::new(),
-            ghost_len: Vec::new(),
+            lists: Vec::new(),
+            bounds: Vec::new(),
         }
     }
 
@@ -164,85 +173,64 @@ impl NeighbourGrid {
     }
 
     /// Builds the neighbour lists of all fluid particles from the binned positions: every
-    /// fluid particle (other than itself) and ghost within support + skin. Grows the stride
-    /// (and rebuilds) if a particle has more entries than fit.
+    /// fluid particle (other than itself) and ghost within support + skin, in cell order.
     pub fn build_lists(&mut self, fluid_pos: &[Vec2], ghost_pos: &[Vec2]) {
         use rayon::prelude::*;
         let n = fluid_pos.len();
         let reach = self.support + self.skin;
         let reach2 = reach * reach;
-        loop {
-            let stride = self.stride;
-            self.fluid_list.resize(n * stride, 0);
-            self.ghost_list.resize(n * stride, 0);
-            self.fluid_len.resize(n, 0);
-            self.ghost_len.resize(n, 0);
-            let Self {
-                origin,
-                cell_size,
-                nx,
-                nz,
-                fluid_start,
-                ghost_start,
-                fluid_list: fl,
-                ghost_list: gl,
-                fluid_len: flen,
-                ghost_len: glen,
-                ..
-            } = self;
-            let (origin, cell_size, nx, nz) = (*origin, *cell_size, *nx, *nz);
-            let (fluid_starts, ghost_starts) = (&*fluid_start, &*ghost_start);
-            let scan = |p: Vec2, starts: &[u32], pos: &[Vec2], skip: usize, out: &mut [u32]| {
-                let (cx, cz) = cell_coords(origin, cell_size, nx, nz, p);
-                let x0 = cx.saturating_sub(1);
-                let x1 = (cx + 1).min(nx - 1);
-                let z0 = cz.saturating_sub(1);
-                let z1 = (cz + 1).min(nz - 1);
-                let mut count = 0usize;
-                for z in z0..=z1 {
-                    let row = z * nx;
-                    let (begin, end) = (starts[row + x0] as usize, starts[row + x1 + 1] as usize);
-                    for (j, &q) in pos.iter().enumerate().take(end).skip(begin) {
-                        if j != skip && (p - q).length_squared() < reach2 {
-                            if count < out.len() {
-                                out[count] = j as u32;
-                            }
-                            count += 1;
-                        }
+        self.lists.resize_with(n.div_ceil(LIST_BLOCK), Vec::new);
+        self.bounds.resize(n, ListBounds::default());
+        let Self {
+            origin,
+            cell_size,
+            nx,
+            nz,
+            fluid_start,
+            ghost_start,
+            lists,
+            bounds,
+            ..
+        } = self;
+        let (origin, cell_size, nx, nz) = (*origin, *cell_size, *nx, *nz);
+        let (fluid_start, ghost_start) = (&*fluid_start, &*ghost_start);
+        let scan = |p: Vec2, starts: &[u32], pos: &[Vec2], skip: usize, out: &mut Vec<u32>| {
+            let (cx, cz) = cell_coords(origin, cell_size, nx, nz, p);
+            let x0 = cx.saturating_sub(1);
+            let x1 = (cx + 1).min(nx - 1);
+            let z0 = cz.saturating_sub(1);
+            let z1 = (cz + 1).min(nz - 1);
+            for z in z0..=z1 {
+                let row = z * nx;
+                let (begin, end) = (starts[row + x0] as usize, starts[row + x1 + 1] as usize);
+                for (j, &q) in pos.iter().enumerate().take(end).skip(begin) {
+                    if j != skip && (p - q).length_squared() < reach2 {
+                        out.push(j as u32);
                     }
                 }
-                count
-            };
-            let needed = fl
-                .par_chunks_mut(stride)
-                .zip(gl.par_chunks_mut(stride))
-                .zip(flen.par_iter_mut().zip(glen.par_iter_mut()))
-                .enumerate()
-                .with_min_len(64)
-                .map(|(i, ((fo, go), (fc, gc)))| {
-                    let p = fluid_pos[i];
-                    let nf = scan(p, fluid_starts, fluid_pos, i, fo);
-                    let ng = scan(p, ghost_starts, ghost_pos, usize::MAX, go);
-                    *fc = nf.min(stride) as u32;
-                    *gc = ng.min(stride) as u32;
-                    nf.max(ng)
-                })
-                .max()
-                .unwrap_or(0);
-            if needed <= self.stride {
-                return;
             }
-            self.stride = needed.next_multiple_of(16);
-        }
+            out.len() as u32
+        };
+        lists
+            .par_iter_mut()
+            .zip(bounds.par_chunks_mut(LIST_BLOCK))
+            .enumerate()
+            .for_each(|(b, (list, bounds))| {
+                list.clear();
+                for (k, bound) in bounds.iter_mut().enumerate() {
+                    let i = b * LIST_BLOCK + k;
+                    let p = fluid_pos[i];
+                    let fluid = list.len() as u32;
+                    let ghost = scan(p, fluid_start, fluid_pos, i, list);
+                    let end = scan(p, ghost_start, ghost_pos, usize::MAX, list);
+                    *bound = ListBounds { fluid, ghost, end };
+                }
+            });
     }
 
     /// Entries in this step's neighbour lists (pairs within support + skin).
     pub fn listed_pairs(&self) -> usize {
-        self.fluid_len
-            .iter()
-            .chain(&self.ghost_len)
-            .map(|&n| n as usize)
-            .sum()
+        self.bounds.iter().map(|b| (b.end - b.fluid) as usize).sum()
     }
 
     /// Calls `f(view, j, r_ij, r)` for every fluid particle and every ghost j within the
@@ -259,13 +247,14 @@ impl NeighbourGrid {
         mut f: impl FnMut(&FieldView<'_>, usize, Vec2, Real),
     ) {
         let r2max = self.support * self.support;
-        let base = i * self.stride;
-        for (list, len, view) in [
-            (&self.fluid_list, &self.fluid_len, fluid.trimmed()),
-            (&self.ghost_list, &self.ghost_len, ghosts.trimmed()),
+        let list = &self.lists[i / LIST_BLOCK];
+        let b = self.bounds[i];
+        for (range, view) in [
+            (b.fluid..b.ghost, fluid.trimmed()),
+            (b.ghost..b.end, ghosts.trimmed()),
         ] {
             let view = &view;
-            for &j in &list[base..base + len[i] as usize] {
+            for &j in &list[range.start as usize..range.end as usize] {
                 let j = j as usize;
                 let r_ij = p - view.pos[j];
                 let r2 = r_ij.length_squared();
