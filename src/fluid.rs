@@ -63,7 +63,19 @@ impl Fluid {
 #[inline]
 fn power(x: Real, e: Real) -> Real {
     if e.fract() == 0.0 && (0.0..=16.0).contains(&e) {
-        x.powi(e as i32)
+        // Square and multiply, written out: `powi` does the same but its rounding may
+        // differ between call sites and builds (the standard library says so).
+        let (mut base, mut n, mut result) = (x, e as u32, 1.0);
+        loop {
+            if n & 1 == 1 {
+                result *= base;
+            }
+            n >>= 1;
+            if n == 0 {
+                break result;
+            }
+            base *= base;
+        }
     } else {
         x.powf(e)
     }

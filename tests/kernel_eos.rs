@@ -110,3 +110,20 @@ fn tait_equation_of_state_with_a_fractional_exponent() {
         assert!((f.pressure(f.density_at_pressure(p)) - p).abs() < 1e-6 * p);
     }
 }
+
+#[test]
+fn whole_number_exponents_round_the_same_in_every_build() {
+    // γ = 7 is evaluated as x · x² · x⁴ (square and multiply, in that order), not by `powi`,
+    // whose rounding may change with the call site: a build that only changed a buffer's
+    // capacity once gave a different Case 1 flow after 1.5 s because of it.
+    let scene = common::scene("case1.ron", &[]);
+    let f = Fluid::from_scene(&scene);
+    let b = f.stiffness();
+    for rho in [999.3, 1000.7, 1013.9, 1042.1] {
+        let x: f64 = rho / 1000.0;
+        let x2 = x * x;
+        let x4 = x2 * x2;
+        assert_eq!(f.pressure(rho), b * (x * x2 * x4 - 1.0));
+        assert_eq!(f.local_sound_speed(rho), 40.0 * (x * x2));
+    }
+}
