@@ -51,7 +51,7 @@
 //! `NeighbourGrid`, `Boundary`, `FreeSurface`, `WriteBack`, `Diagnostics`, `Probes` and
 //! `Output` run, so that the phases, the probes and the first output frame describe t = 0.
 //!
-//! Both schedules use the single-threaded executor with ambiguity detection set to error:
+//! All three schedules use the single-threaded executor with ambiguity detection set to error:
 //! the order of systems is explicit, and the parallelism lives inside the systems (rayon).
 
 use crate::clock::SimClock;

@@ -1,5 +1,6 @@
-//! The simulation: a bevy_ecs [`World`] with the [`Step`] and [`Evaluation`] schedules, built
-//! from a scene, and the [`Plugin`] trait through which every system gets in.
+//! The simulation: a bevy_ecs [`World`] with the [`Step`], [`Evaluation`] and
+//! [`NeighbourSearch`] schedules, built from a scene, and the [`Plugin`] trait through which
+//! every system gets in.
 
 use crate::clock::{SimClock, Stage};
 use crate::diagnostics::{self, Diagnosis, RunStatus};
@@ -114,8 +115,8 @@ impl Simulation {
         &self.plugins
     }
 
-    /// Adds systems to the [`Step`] or [`Evaluation`] schedule; place them in a set with
-    /// `.in_set(StepSet::Probes)` and the like.
+    /// Adds systems to the [`Step`], [`Evaluation`] or [`NeighbourSearch`] schedule; place
+    /// them in a set with `.in_set(StepSet::Probes)` and the like.
     pub fn add_systems<M>(
         &mut self,
         schedule: impl ScheduleLabel,
