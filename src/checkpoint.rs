@@ -47,7 +47,7 @@ pub struct Checkpoint {
     pub scene_text: String,
     /// Steps completed.
     pub step: u64,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub time: Real,
     output_frames: u64,
     wall_reflections: u64,

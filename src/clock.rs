@@ -16,9 +16,9 @@ pub enum Stage {
 /// need the time of the running evaluation use [`SimClock::stage_time`].
 #[derive(Resource, Clone, Debug)]
 pub struct SimClock {
-    /// Time at the start of the current step [s].
+    /// Time at the start of the current step \[s\].
     pub time: Real,
-    /// Fixed time step Δt [s].
+    /// Fixed time step Δt \[s\].
     pub dt: Real,
     /// Steps completed so far.
     pub step: u64,

@@ -18,7 +18,7 @@ use std::fmt;
 pub struct Diagnosis {
     /// Steps completed when the failure was found.
     pub step: u64,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub time: Real,
     /// The particle id, where one particle is to blame.
     pub particle: Option<u32>,

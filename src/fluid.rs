@@ -16,7 +16,7 @@ pub struct Fluid {
     pub gamma: Real,
     /// Gravitational acceleration g [m/s²], acting along −z.
     pub gravity: Real,
-    /// Nominal particle spacing Δx [m].
+    /// Nominal particle spacing Δx \[m\].
     pub spacing: Real,
     /// The kernel, with h = (h/Δx) · Δx.
     pub kernel: QuinticKernel,

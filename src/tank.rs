@@ -12,9 +12,9 @@ use bevy_ecs::prelude::*;
 /// Geometry of the closed tank, in the tank frame.
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]
 pub struct Tank {
-    /// Width L between the side walls [m].
+    /// Width L between the side walls \[m\].
     pub length: Real,
-    /// Height H from bottom to roof [m].
+    /// Height H from bottom to roof \[m\].
     pub height: Real,
 }
 
@@ -125,7 +125,7 @@ impl Tank {
 /// the running evaluation. Written by a motion system; zero for a tank at rest.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
 pub struct TankKinematics {
-    /// Displacement x_T [m].
+    /// Displacement x_T \[m\].
     pub displacement: Real,
     /// Velocity ẋ_T [m/s].
     pub velocity: Real,

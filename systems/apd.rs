@@ -31,7 +31,7 @@ pub struct ApdPlugin {
     pub velocity: ApdVelocity,
     /// β.
     pub beta: Real,
-    /// Largest displacement per step [m]; 0 for no cap.
+    /// Largest displacement per step \[m\]; 0 for no cap.
     pub max_shift: Real,
 }
 
@@ -42,7 +42,7 @@ pub struct Apd {
     pub velocity: ApdVelocity,
     /// β.
     pub beta: Real,
-    /// Largest displacement per step [m]; 0 for no cap.
+    /// Largest displacement per step \[m\]; 0 for no cap.
     pub max_shift: Real,
     shift: Vec<Vec2>,
 }

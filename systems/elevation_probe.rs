@@ -19,14 +19,14 @@ use crate::schedule::Step;
 pub struct ElevationProbePlugin {
     /// The probes.
     pub probes: Vec<ProbeSpec>,
-    /// Still-water level the elevation is measured from [m].
+    /// Still-water level the elevation is measured from \[m\].
     pub still_level: Real,
 }
 
 /// One probe's latest reading.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ProbeReading {
-    /// Elevation above the still-water level [m].
+    /// Elevation above the still-water level \[m\].
     pub elevation: Real,
     /// Free-surface particles averaged.
     pub surface_particles: u32,
@@ -37,7 +37,7 @@ pub struct ProbeReading {
 pub struct ProbeReadings {
     /// Probe definitions.
     pub probes: Vec<ProbeSpec>,
-    /// Still-water level [m].
+    /// Still-water level \[m\].
     pub still_level: Real,
     /// Latest readings, one per probe, in the order of `probes`.
     pub readings: Vec<ProbeReading>,

@@ -1,5 +1,5 @@
 //! The stock systems: the physics of the paper's scheme and the probes, one file per system,
-//! each a [`Plugin`](crate::Plugin) built only on the engine's public API, the same API a
+//! each a [`Plugin`] built only on the engine's public API, the same API a
 //! user's plugin has.
 //!
 //! | file                     | plugin                     | set(s)                                | on when            |

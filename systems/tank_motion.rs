@@ -11,22 +11,22 @@ use crate::schedule::{Evaluation, Step};
 
 /// Sways the tank.
 pub struct SwayMotionPlugin {
-    /// Amplitude A [m].
+    /// Amplitude A \[m\].
     pub amplitude: Real,
     /// Angular frequency ω [rad/s].
     pub frequency: Real,
-    /// Phase φ [rad].
+    /// Phase φ \[rad\].
     pub phase: Real,
 }
 
 /// The sway parameters, as a resource.
 #[derive(Resource, Clone, Copy, Debug)]
 pub struct Sway {
-    /// Amplitude A [m].
+    /// Amplitude A \[m\].
     pub amplitude: Real,
     /// Angular frequency ω [rad/s].
     pub frequency: Real,
-    /// Phase φ [rad].
+    /// Phase φ \[rad\].
     pub phase: Real,
 }
 

@@ -32,7 +32,7 @@ pub struct BenchArgs {
     pub set: Vec<String>,
 }
 
-/// Peak resident set size of this process [bytes] (Linux; 0 elsewhere).
+/// Peak resident set size of this process \[bytes\] (Linux; 0 elsewhere).
 pub fn peak_rss_bytes() -> u64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()

@@ -17,19 +17,19 @@ pub struct RunArgs {
     /// The scene file (RON), e.g. scenes/case1.ron.
     #[arg(required = true)]
     pub scene: Option<PathBuf>,
-    /// Output MCAP file [default: out/<scene file stem>.mcap].
+    /// Output MCAP file [default: out/STEM.mcap, STEM the scene file's name without extension].
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Simulated duration [s]; overrides the scene's end_time.
+    /// Simulated duration in seconds; overrides the scene's end_time.
     #[arg(long)]
     pub duration: Option<f64>,
     /// Worker threads [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Override a scene field by its path, e.g. --set fluid.spacing=0.02,
-    /// --set scheme.time_step=1e-4, --set fluid.body.depth=0.5, --set tank.length=2.0,
-    /// --set motion.amplitude=0.002, --set motion.frequency=3.0, --set motion.phase=0.0,
-    /// --set probes[0].x=-0.8. Values are RON. Repeatable; applied in order.
+    /// Override a scene field by its path, e.g. `--set fluid.spacing=0.02`,
+    /// `--set scheme.time_step=1e-4`, `--set fluid.body.depth=0.5`, `--set tank.length=2.0`,
+    /// `--set motion.amplitude=0.002`, `--set motion.frequency=3.0`, `--set motion.phase=0.0`,
+    /// `--set probes[0].x=-0.8`. Values are RON. Repeatable; applied in order.
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
     /// Do not show the progress bar.

@@ -71,7 +71,7 @@ pub struct NeighbourGrid {
     /// Rebuilds since the start of the run.
     pub rebuilds: u64,
     /// The largest displacement in one step that a system may add beyond the motion with the
-    /// velocity (shifting, wall reflection) [m]. Starts at an eighth of the skin; a system
+    /// velocity (shifting, wall reflection) \[m\]. Starts at an eighth of the skin; a system
     /// that moves particles further raises it in its plugin (APD raises it to its cap, or to
     /// half the skin, a rebuild every step, when uncapped).
     pub jump_margin: Real,

@@ -239,7 +239,7 @@ fn json_channel(
 }
 
 /// Closes the run's MCAP file, if the simulation has one, and returns the wall time spent
-/// writing output [s] (0 without a file).
+/// writing output \[s\] (0 without a file).
 pub fn close_output(world: &mut World) -> std::io::Result<f64> {
     match world.get_resource_mut::<McapOutput>() {
         Some(mut out) => {

@@ -16,14 +16,14 @@ use bevy_ecs::prelude::*;
 /// When the next output is due.
 #[derive(Resource, Clone, Debug)]
 pub struct OutputClock {
-    /// Output period [s].
+    /// Output period \[s\].
     pub period: Real,
     /// Outputs written so far.
     pub frames: u64,
 }
 
 impl OutputClock {
-    /// Time of the next output [s].
+    /// Time of the next output \[s\].
     pub fn next_time(&self) -> Real {
         self.frames as Real * self.period
     }

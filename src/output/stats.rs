@@ -9,11 +9,11 @@ use serde::Serialize;
 /// Whole-fluid statistics at one instant.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct RunStats {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub time: Real,
     /// Steps completed.
     pub step: u64,
-    /// Time step [s].
+    /// Time step \[s\].
     pub dt: Real,
     /// Fluid particle count.
     pub particles: u64,
@@ -23,7 +23,7 @@ pub struct RunStats {
     pub free_surface_particles: u64,
     /// Fluid volume Σ mᵢ/ρᵢ [m² per metre of breadth].
     pub volume: Real,
-    /// Settled-level estimate: volume / tank width [m].
+    /// Settled-level estimate: volume / tank width \[m\].
     pub settled_level: Real,
     /// Kinetic energy Σ ½ mᵢ|uᵢ|², tank frame [J/m].
     pub kinetic_energy: Real,
@@ -31,10 +31,10 @@ pub struct RunStats {
     pub potential_energy: Real,
     /// max |ρᵢ/ρ₀ − 1|.
     pub max_density_deviation: Real,
-    /// Horizontal centre of mass, tank frame [m]: its oscillation is the sloshing mode's,
+    /// Horizontal centre of mass, tank frame \[m\]: its oscillation is the sloshing mode's,
     /// and M ẍ_cm the horizontal sloshing force.
     pub centre_of_mass_x: Real,
-    /// Vertical centre of mass [m].
+    /// Vertical centre of mass \[m\].
     pub centre_of_mass_z: Real,
     /// Particles reflected back from a wall since the start (free-slip contact).
     pub wall_reflections: u64,

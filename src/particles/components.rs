@@ -3,7 +3,7 @@
 use crate::math::{Real, Vec2};
 use bevy_ecs::prelude::*;
 
-/// Position in the tank frame [m]: x from the tank centre, z from the tank bottom.
+/// Position in the tank frame \[m\]: x from the tank centre, z from the tank bottom.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Default)]
 pub struct Position(pub Vec2);
 
@@ -15,7 +15,7 @@ pub struct Velocity(pub Vec2);
 #[derive(Component, Clone, Copy, Debug, PartialEq, Default)]
 pub struct Density(pub Real);
 
-/// Pressure p from the equation of state [Pa] (zero on the free surface).
+/// Pressure p from the equation of state \[Pa\] (zero on the free surface).
 #[derive(Component, Clone, Copy, Debug, PartialEq, Default)]
 pub struct Pressure(pub Real);
 

@@ -12,7 +12,7 @@ pub struct ParticleStore {
     pub id: Vec<u32>,
     /// Slot of each particle id.
     pub slot_of_id: Vec<u32>,
-    /// Position [m], tank frame.
+    /// Position \[m\], tank frame.
     pub pos: Vec<Vec2>,
     /// Velocity relative to the tank [m/s].
     pub vel: Vec<Vec2>,
@@ -20,7 +20,7 @@ pub struct ParticleStore {
     pub rho: Vec<Real>,
     /// Mass [kg/m].
     pub mass: Vec<Real>,
-    /// Pressure [Pa].
+    /// Pressure \[Pa\].
     pub pressure: Vec<Real>,
     /// Local speed of sound cᵢ = c₀ (ρᵢ/ρ₀)^((γ−1)/2) [m/s].
     pub sound_speed: Vec<Real>,

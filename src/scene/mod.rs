@@ -45,7 +45,7 @@ pub struct Scene {
     /// Output settings.
     #[serde(default)]
     pub output: OutputSpec,
-    /// Simulated end time [s].
+    /// Simulated end time \[s\].
     pub end_time: Real,
 }
 
@@ -53,9 +53,9 @@ pub struct Scene {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TankSpec {
-    /// Width L between the side walls [m].
+    /// Width L between the side walls \[m\].
     pub length: Real,
-    /// Height H to the roof [m].
+    /// Height H to the roof \[m\].
     pub height: Real,
 }
 
@@ -63,7 +63,7 @@ pub struct TankSpec {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FluidSpec {
-    /// Initial particle spacing Δx [m]; h, the particle count and the masses follow it.
+    /// Initial particle spacing Δx \[m\]; h, the particle count and the masses follow it.
     pub spacing: Real,
     /// Reference density ρ₀ [kg/m³].
     #[serde(default = "default_density")]
@@ -80,20 +80,20 @@ fn default_density() -> Real {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum FluidBody {
-    /// A layer across the whole tank width, of still depth `depth` [m], with an optional
+    /// A layer across the whole tank width, of still depth `depth` \[m\], with an optional
     /// first-mode initial surface D + a·cos(π s / L), s = distance from the left wall.
     Layer {
-        /// Still-water depth D [m].
+        /// Still-water depth D \[m\].
         depth: Real,
-        /// Amplitude a of the first-mode initial surface [m]; 0 for a flat surface.
+        /// Amplitude a of the first-mode initial surface \[m\]; 0 for a flat surface.
         #[serde(default)]
         first_mode_amplitude: Real,
     },
     /// A rectangular column against the left wall (dam break).
     Column {
-        /// Base width a [m].
+        /// Base width a \[m\].
         width: Real,
-        /// Height [m].
+        /// Height \[m\].
         height: Real,
     },
 }
@@ -104,11 +104,11 @@ pub enum FluidBody {
 pub enum Motion {
     /// Horizontal sway x_T(t) = A sin(ωt + φ).
     Sway {
-        /// Amplitude A [m].
+        /// Amplitude A \[m\].
         amplitude: Real,
         /// Angular frequency ω [rad/s].
         frequency: Real,
-        /// Phase φ [rad].
+        /// Phase φ \[rad\].
         #[serde(default)]
         phase: Real,
     },
@@ -130,7 +130,7 @@ pub struct Scheme {
     /// Gravitational acceleration g [m/s²].
     #[serde(default = "default_gravity")]
     pub gravity: Real,
-    /// Fixed time step Δt [s] (paper: 1.5e-4).
+    /// Fixed time step Δt \[s\] (paper: 1.5e-4).
     pub time_step: Real,
     /// How the wall ghosts' pressure follows from their sources'.
     #[serde(default)]
@@ -270,9 +270,9 @@ fn default_max_shift() -> Real {
 pub struct ProbeSpec {
     /// Name; the probe is logged on `/probes/<name>`.
     pub name: String,
-    /// Probe centre x [m], tank frame (centre at 0).
+    /// Probe centre x \[m\], tank frame (centre at 0).
     pub x: Real,
-    /// Window width [m]: free-surface particles with |x − centre| ≤ width/2 are averaged.
+    /// Window width \[m\]: free-surface particles with |x − centre| ≤ width/2 are averaged.
     #[serde(default = "default_probe_width")]
     pub width: Real,
     /// The surface lies this many spacings above the mean centre of the surface particles
@@ -292,7 +292,7 @@ fn default_surface_offset() -> Real {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OutputSpec {
-    /// Output rate [Hz] (paper: 11.11), independent of Δt.
+    /// Output rate \[Hz\] (paper: 11.11), independent of Δt.
     #[serde(default = "default_rate")]
     pub rate: Real,
     /// Write the particles every k-th output (probes and stats keep the full rate).
@@ -329,7 +329,7 @@ impl Scene {
         self.scheme.smoothing_ratio * self.fluid.spacing
     }
 
-    /// The still-water level: fluid area divided by the tank width [m].
+    /// The still-water level: fluid area divided by the tank width \[m\].
     pub fn still_level(&self) -> Real {
         match self.fluid.body {
             FluidBody::Layer { depth, .. } => depth,

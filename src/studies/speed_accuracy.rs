@@ -73,7 +73,7 @@ impl Variant {
 pub struct Point {
     /// Scheme variant.
     pub variant: Variant,
-    /// Particle spacing [m].
+    /// Particle spacing \[m\].
     pub spacing: f64,
     /// Fluid particles.
     pub particles: usize,

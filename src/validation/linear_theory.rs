@@ -24,9 +24,9 @@ pub enum Start {
 /// A rectangular tank of width `length` holding water of still depth `depth`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RectangularTank {
-    /// Tank width L [m].
+    /// Tank width L \[m\].
     pub length: f64,
-    /// Still depth D [m].
+    /// Still depth D \[m\].
     pub depth: f64,
     /// Gravity g [m/s²].
     pub gravity: f64,

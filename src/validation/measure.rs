@@ -6,14 +6,14 @@ use crate::fluid::Fluid;
 use crate::particles::{ParticleStore, Phase};
 use crate::tank::Tank;
 
-/// Surge-front distance from the left wall [m]: the largest particle x plus half a spacing
+/// Surge-front distance from the left wall \[m\]: the largest particle x plus half a spacing
 /// (so it equals the column width a at t = 0, as Z = x/a = 1 in Martin & Moyce).
 pub fn surge_front(store: &ParticleStore, tank: &Tank, spacing: f64) -> f64 {
     let front = store.pos.iter().fold(f64::NEG_INFINITY, |m, p| m.max(p.x));
     front + 0.5 * spacing - tank.left()
 }
 
-/// Free-surface level [m]: the mean height of the free-surface particles farther than
+/// Free-surface level \[m\]: the mean height of the free-surface particles farther than
 /// `margin` from either wall, plus half a spacing (a particle's centre sits half a spacing
 /// below the surface it represents). `None` when no such particle exists.
 pub fn surface_level(store: &ParticleStore, tank: &Tank, spacing: f64, margin: f64) -> Option<f64> {
@@ -28,7 +28,7 @@ pub fn surface_level(store: &ParticleStore, tank: &Tank, spacing: f64, margin: f
     (n > 0).then(|| sum / n as f64 + 0.5 * spacing)
 }
 
-/// Pressure at a point [Pa]: the Shepard-normalised kernel interpolation of the fluid
+/// Pressure at a point \[Pa\]: the Shepard-normalised kernel interpolation of the fluid
 /// particles' pressures, Σ pⱼ Wⱼ Vⱼ / Σ Wⱼ Vⱼ. Normalising makes it consistent at a wall,
 /// where half the support lies outside the fluid. `None` with no particle in reach.
 pub fn pressure_at(store: &ParticleStore, fluid: &Fluid, point: glam::DVec2) -> Option<f64> {

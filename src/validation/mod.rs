@@ -7,7 +7,7 @@
 //! * [`linear_theory`]: natural frequencies and the linear forced-sway response;
 //! * [`measure`]: surge front, surface level, point pressure, hydrostatic error;
 //! * [`signal`] and [`spectrum`]: frequencies, decay, interpolation, amplitude spectra;
-//! * [`reference`]: the compiled-in data sets.
+//! * [`reference`](mod@reference): the compiled-in data sets.
 
 pub mod cases;
 pub mod linear_theory;
@@ -162,7 +162,7 @@ pub struct CaseResult {
     pub level: Level,
     /// Metrics.
     pub metrics: Vec<Metric>,
-    /// Wall time of the case [s].
+    /// Wall time of the case \[s\].
     pub wall_s: f64,
     /// Worker threads.
     pub threads: usize,

@@ -66,7 +66,7 @@ pub fn lobovsky_event5() -> Table {
     ))
 }
 
-/// Bouscasse et al. (2013), Series 5: t/T and the elevation η [m] 0.05 m from the left wall.
+/// Bouscasse et al. (2013), Series 5: t/T and the elevation η \[m\] 0.05 m from the left wall.
 pub fn bouscasse_series5() -> Table {
     Table::parse(include_str!(
         "reference/bouscasse2013_series5_shallow_sway_wave_elevation_pysph.csv"

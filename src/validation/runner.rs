@@ -11,7 +11,7 @@ pub struct SceneRun {
     pub sim: Simulation,
     /// The engine's diagnosis, if the run failed before `end`.
     pub failure: Option<String>,
-    /// Wall time [s].
+    /// Wall time \[s\].
     pub wall_s: f64,
 }
 
