@@ -48,6 +48,7 @@ fn quick_stability_study() {
     let study = stability::run(Level::Quick, &dir).expect("study");
     for f in [
         "stability.csv",
+        "stability_traces.csv",
         "stability.md",
         "volume.png",
         "volume_drift.png",
@@ -65,6 +66,9 @@ fn quick_stability_study() {
             .find(|o| o.label.starts_with(label))
             .unwrap_or_else(|| panic!("no variant {label}"))
     };
+    let traces = std::fs::read_to_string(dir.join("stability_traces.csv")).unwrap();
+    let samples: usize = study.outcomes.iter().map(|o| o.trace.t.len()).sum();
+    assert_eq!(traces.lines().count(), samples + 1);
     let paper = by("paper scheme");
     assert_eq!(paper.mode, "stable", "{paper:?}");
     // Past the CFL limit and with c₀ far too low the engine itself stops the run.

@@ -127,7 +127,7 @@ pub const VARIANTS: [Variant; 13] = [
 /// Metrics over time of one variant.
 #[derive(Clone, Debug, Default)]
 pub struct Trace {
-    /// Sample times [s].
+    /// Sample times \[s\].
     pub t: Vec<f64>,
     /// (Σm/ρ)/(Σm/ρ)₀ − 1 [%].
     pub volume_drift: Vec<f64>,
@@ -148,9 +148,9 @@ pub struct Outcome {
     pub label: String,
     /// How it failed, or "stable".
     pub mode: String,
-    /// Time of failure [s], `None` if stable to the end.
+    /// Time of failure \[s\], `None` if stable to the end.
     pub failed_at: Option<f64>,
-    /// Simulated end [s].
+    /// Simulated end \[s\].
     pub end: f64,
     /// The engine's diagnosis, if it stopped the run.
     pub diagnosis: Option<String>,
@@ -213,15 +213,40 @@ fn shallow_settings(level: Level) -> (f64, f64) {
     }
 }
 
-/// Classifies a run that the engine did not stop: the first band a metric leaves.
-fn classify(trace: &Trace, reference: Option<&Trace>) -> (String, Option<f64>) {
+/// Closest pair over Δx below which a pair counts as collapsed.
+const COLLAPSED_PAIR: f64 = 0.1;
+
+/// The first sample from which the closest pair stays below [`COLLAPSED_PAIR`]·Δx at every
+/// sample for at least `hold` seconds: tensile clumping, where a pair merges and stays
+/// merged. An instantaneous minimum is no criterion: in violent impacts the closest pair
+/// of a healthy run dips below 0.3Δx and recovers within a sample or two (the full study's
+/// `closest_pair.png` at Δx = 0.02 m shows it for every shifted variant).
+fn sustained_collapse(t: &[f64], closest: &[f64], hold: f64) -> Option<usize> {
+    let mut start = None;
+    for (k, &c) in closest.iter().enumerate() {
+        if c >= COLLAPSED_PAIR {
+            start = None;
+            continue;
+        }
+        let s = *start.get_or_insert(k);
+        if t[k] - t[s] >= hold {
+            return Some(s);
+        }
+    }
+    None
+}
+
+/// Classifies a run that the engine did not stop: the first band a metric leaves, with
+/// clumping dated at the onset of a collapse that lasts `hold` seconds.
+fn classify(trace: &Trace, reference: Option<&Trace>, hold: f64) -> (String, Option<f64>) {
+    let collapse = sustained_collapse(&trace.t, &trace.closest_pair, hold);
     for k in 0..trace.t.len() {
         if trace.volume_drift[k].abs() > 1.0 {
             return ("volume drift beyond 1 %".into(), Some(trace.t[k]));
         }
-        if trace.closest_pair[k] < 0.3 {
+        if collapse == Some(k) {
             return (
-                "particle clumping (pair closer than 0.3Δx)".into(),
+                "particle clumping (pair below 0.1Δx for a forcing period)".into(),
                 Some(trace.t[k]),
             );
         }
@@ -258,6 +283,7 @@ fn run_variant(v: &Variant, level: Level, reference: Option<&Trace>) -> Outcome 
     crate::validation::cases::at_spacing(&mut scene, spacing);
     (v.apply)(&mut scene);
     let depth = scene.still_level();
+    let period = 2.0 * std::f64::consts::PI / *sway(&mut scene).1;
     let every = crate::validation::cases::steps_per_sample(&scene, every_s);
     let mut trace = Trace::default();
     let mut volume0 = None;
@@ -294,7 +320,7 @@ fn run_variant(v: &Variant, level: Level, reference: Option<&Trace>) -> Outcome 
             };
             (mode.to_string(), Some(run.sim.clock().time))
         }
-        None => classify(&trace, reference),
+        None => classify(&trace, reference, period),
     };
     Outcome {
         label: v.label.to_string(),
@@ -307,15 +333,15 @@ fn run_variant(v: &Variant, level: Level, reference: Option<&Trace>) -> Outcome 
 }
 
 /// The dam break until still with local and global APD: (settled level local, global,
-/// expected) [m] and their level histories.
+/// expected) \[m\] and their level histories.
 pub struct VolumeResult {
-    /// Settled level with local APD [m].
+    /// Settled level with local APD \[m\].
     pub local: f64,
-    /// Settled level with global APD [m].
+    /// Settled level with global APD \[m\].
     pub global: f64,
-    /// Initial area over the tank width [m].
+    /// Initial area over the tank width \[m\].
     pub expected: f64,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub end: f64,
     /// (t, level) local.
     pub local_history: Vec<(f64, f64)>,
@@ -351,8 +377,9 @@ pub struct StabilityStudy {
     pub volume: VolumeResult,
 }
 
-/// Runs the study and writes `stability.csv`, one PNG per metric, `volume.png` and
-/// `stability.md` into `dir`.
+/// Runs the study and writes `stability.csv` (one row per variant),
+/// `stability_traces.csv` (every variant's metrics at every sample), one PNG per metric,
+/// `volume.png` and `stability.md` into `dir`.
 pub fn run(level: Level, dir: &Path) -> std::io::Result<StabilityStudy> {
     let mut outcomes: Vec<Outcome> = Vec::new();
     for v in &VARIANTS {
@@ -403,6 +430,36 @@ pub fn run(level: Level, dir: &Path) -> std::io::Result<StabilityStudy> {
         ],
         &rows,
     )?;
+    let samples: Vec<Vec<String>> = outcomes
+        .iter()
+        .flat_map(|o| {
+            let t = &o.trace;
+            (0..t.t.len()).map(move |k| {
+                vec![
+                    o.label.replace(',', ";"),
+                    format!("{:.4}", t.t[k]),
+                    format!("{:.5}", t.volume_drift[k]),
+                    format!("{:.6}", t.density_deviation[k]),
+                    format!("{:.6}", t.kinetic_energy[k]),
+                    format!("{:.6}", t.pressure_noise[k]),
+                    format!("{:.5}", t.closest_pair[k]),
+                ]
+            })
+        })
+        .collect();
+    super::write_csv(
+        &dir.join("stability_traces.csv"),
+        &[
+            "variant",
+            "t_s",
+            "volume_drift_percent",
+            "max_density_deviation",
+            "kinetic_energy",
+            "pressure_noise",
+            "closest_pair_over_dx",
+        ],
+        &samples,
+    )?;
     type Pick = fn(&Trace) -> &Vec<f64>;
     let charts: [(&str, &str, Pick, bool); 5] = [
         (
@@ -451,6 +508,13 @@ pub fn run(level: Level, dir: &Path) -> std::io::Result<StabilityStudy> {
                 .collect();
             panel = panel.with(Series::line(o.label.clone(), pts));
         }
+        if file == "closest_pair" {
+            let end = outcomes.iter().map(|o| o.end).fold(0.0, f64::max);
+            panel = panel.with(Series::line(
+                "collapse band 0.1Δx",
+                vec![(0.0, COLLAPSED_PAIR), (end, COLLAPSED_PAIR)],
+            ));
+        }
         crate::plot::render(&Figure::single(panel), &dir.join(format!("{file}.png")))
             .map_err(std::io::Error::other)?;
     }
@@ -486,7 +550,8 @@ fn summary(level: Level, s: &StabilityStudy) -> String {
         "# Where methods fail ({level:?})\n\nCase 1 at {coarsen}× the scene spacing for {end} s \
          (the Bouscasse shallow case at {:.2}× for {} s), each variant changing one thing. Failure: the engine's \
          own detection (NaN, escape, density bound, skin jump), else the first of: volume drift \
-         beyond 1 %, a pair closer than 0.3Δx, pressure noise above 3× the paper scheme's, \
+         beyond 1 %, a pair closer than 0.1Δx at every sample for a forcing period (dated at \
+         its onset), pressure noise above 3× the paper scheme's, \
          kinetic energy above 3× the paper scheme's after 1 s. \
          Regenerate: `slosh-ecs study stability{}`.\n",
         shallow_settings(level).0,
@@ -547,4 +612,32 @@ fn summary(level: Level, s: &StabilityStudy) -> String {
         }
     }
     md
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn times(n: usize) -> Vec<f64> {
+        (0..n).map(|k| 0.1 * k as f64).collect()
+    }
+
+    #[test]
+    fn a_dip_that_recovers_is_not_a_collapse() {
+        let mut closest = vec![0.4; 40];
+        closest[10] = 0.0;
+        closest[11] = 0.05;
+        closest[25] = 0.01;
+        assert_eq!(sustained_collapse(&times(40), &closest, 1.0), None);
+    }
+
+    #[test]
+    fn a_collapse_is_dated_at_its_onset() {
+        let mut closest = vec![0.4; 40];
+        closest[5] = 0.05; // a dip, then the real collapse from sample 12
+        closest[12..].fill(0.02);
+        assert_eq!(sustained_collapse(&times(40), &closest, 1.0), Some(12));
+        // Too short a record to confirm it.
+        assert_eq!(sustained_collapse(&times(40), &closest, 3.0), None);
+    }
 }
