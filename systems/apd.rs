@@ -45,6 +45,58 @@ pub struct Apd {
     /// Largest displacement per step \[m\]; 0 for no cap.
     pub max_shift: Real,
     shift: Vec<Vec2>,
+    sums: Vec<ApdSum>,
+}
+
+/// One particle's sums over its neighbours: Σⱼ rᵢⱼ/rᵢⱼ³, Σⱼ (uᵢ − uⱼ)Wᵢⱼ, Σⱼ rᵢⱼ, Σⱼ Wᵢⱼ and
+/// Nᵢ (the W sums for the local coefficient only); a single pair's terms in the same form.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ApdSum {
+    push: Vec2,
+    du: Vec2,
+    dist: Real,
+    w: Real,
+    count: u32,
+}
+
+impl ApdSum {
+    /// The terms of the pair (i, j) for particle i; `kernel` for the local coefficient.
+    #[inline(always)]
+    fn pair(
+        v_i: Vec2,
+        v_j: Vec2,
+        r_ij: Vec2,
+        r: Real,
+        kernel: Option<&crate::kernel::QuinticKernel>,
+    ) -> Self {
+        let w = kernel.map_or(0.0, |k| k.value(r));
+        Self {
+            push: r_ij / (r * r * r),
+            du: (v_i - v_j) * w,
+            dist: r,
+            w,
+            count: 1,
+        }
+    }
+
+    #[inline(always)]
+    fn add(&mut self, t: &Self) {
+        self.push += t.push;
+        self.du += t.du;
+        self.dist += t.dist;
+        self.w += t.w;
+        self.count += t.count;
+    }
+
+    /// Adds the pair's terms for the other particle, j: the antisymmetric ones negated.
+    #[inline(always)]
+    fn add_mirrored(&mut self, t: &Self) {
+        self.push -= t.push;
+        self.du -= t.du;
+        self.dist += t.dist;
+        self.w += t.w;
+        self.count += t.count;
+    }
 }
 
 impl Plugin for ApdPlugin {
@@ -54,6 +106,7 @@ impl Plugin for ApdPlugin {
             beta: self.beta,
             max_shift: self.max_shift,
             shift: Vec::new(),
+            sums: Vec::new(),
         });
         // A shift is a jump beyond the motion with the velocity: the kept neighbour lists
         // must allow for the largest (uncapped: any, so rebuild every step).
@@ -89,50 +142,57 @@ pub fn apd(
     };
     let local = params.velocity == ApdVelocity::Local;
     let cap = params.max_shift;
-    params.shift.resize(store.len(), Vec2::ZERO);
-    let view = store.fields();
-    let ghost_view = ghosts.fields();
+    let n = store.len();
+    params.sums.clear();
+    params.sums.resize(n, ApdSum::default());
+    params.shift.resize(n, Vec2::ZERO);
+    let view = store.fields().trimmed();
+    let ghost_view = ghosts.fields().trimmed();
+    // Every sum of Eq. 10 and Eq. 11 is symmetric (Σr, N, ΣW) or antisymmetric (Σrᵢⱼ/r³,
+    // Σ(uᵢ − uⱼ)W) in the pair: each fluid pair is evaluated once, for both particles.
+    grid.for_each_pair(
+        view.pos,
+        ghost_view.pos,
+        &mut params.sums,
+        |s_i, s_j, i, j, r_ij, r| {
+            let t = ApdSum::pair(view.vel[i], view.vel[j], r_ij, r, local.then_some(&kernel));
+            s_i.add(&t);
+            s_j.add_mirrored(&t);
+        },
+        |s_i, i, j, r_ij, r| {
+            let t = ApdSum::pair(
+                view.vel[i],
+                ghost_view.vel[j],
+                r_ij,
+                r,
+                local.then_some(&kernel),
+            );
+            s_i.add(&t);
+        },
+    );
     let phase = &store.phase;
     params
         .shift
         .par_iter_mut()
+        .zip(params.sums.par_iter())
         .enumerate()
-        .with_min_len(64)
-        .for_each(|(i, out)| {
+        .with_min_len(512)
+        .for_each(|(i, (out, s))| {
             *out = Vec2::ZERO;
-            if phase[i] != Phase::Interior {
+            if phase[i] != Phase::Interior || s.count == 0 {
                 return;
             }
-            let v_i = view.vel[i];
-            let mut push = Vec2::ZERO;
-            let mut dist_sum = 0.0;
-            let mut count = 0u32;
-            let mut du = Vec2::ZERO;
-            let mut w_sum = 0.0;
-            grid.for_each_neighbour(i, view.pos[i], &view, &ghost_view, |nb, j, r_ij, r| {
-                push += r_ij / (r * r * r);
-                dist_sum += r;
-                count += 1;
-                if local {
-                    let w = kernel.value(r);
-                    du += (v_i - nb.vel[j]) * w;
-                    w_sum += w;
-                }
-            });
-            if count == 0 {
-                return;
-            }
-            let r0 = dist_sum / Real::from(count);
+            let r0 = s.dist / Real::from(s.count);
             let u_c = if local {
-                if w_sum > 0.0 {
-                    (du / w_sum).length()
+                if s.w > 0.0 {
+                    (s.du / s.w).length()
                 } else {
                     0.0
                 }
             } else {
                 u_max
             };
-            let shift = push * (r0 * r0 * u_c * scale);
+            let shift = s.push * (r0 * r0 * u_c * scale);
             let length = shift.length();
             *out = if cap > 0.0 && length > cap {
                 shift * (cap / length)

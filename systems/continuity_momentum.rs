@@ -41,53 +41,137 @@ impl Plugin for ContinuityMomentumPlugin {
             alpha: v.alpha,
             theta: v.theta,
         });
+        sim.insert_resource(RateSums::default());
         sim.add_systems(Evaluation, continuity_momentum.in_set(EvalSet::Rates));
     }
 }
 
-/// Writes Duᵢ/Dt (without body forces) and Dρᵢ/Dt for every particle.
+/// One particle's sums over its pairs: the momentum terms, and the continuity terms before
+/// the factor ρᵢ.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RateSum {
+    acc: Vec2,
+    div: Real,
+}
+
+/// Per-slot scratch of [`continuity_momentum`] (kept between evaluations: no allocation).
+#[derive(Resource, Debug, Default)]
+pub struct RateSums(Vec<RateSum>);
+
+/// What one pair contributes, for both of its particles: ∇ᵢWᵢⱼ, the momentum factor
+/// pᵢ/ρᵢ² + pⱼ/ρⱼ² + Πᵢⱼ and the continuity factor uᵢⱼ·∇ᵢWᵢⱼ. Each particle weights them
+/// with the other's mass and volume.
+#[derive(Clone, Copy)]
+struct PairTerm {
+    grad: Vec2,
+    momentum: Real,
+    continuity: Real,
+}
+
+/// Fields of one side of a pair.
+#[derive(Clone, Copy)]
+struct Side {
+    vel: Vec2,
+    rho: Real,
+    c: Real,
+    pressure_term: Real,
+}
+
+impl Side {
+    #[inline(always)]
+    fn of(view: &crate::particles::FieldView<'_>, k: usize) -> Self {
+        Self {
+            vel: view.vel[k],
+            rho: view.rho[k],
+            c: view.sound_speed[k],
+            pressure_term: view.pressure_term[k],
+        }
+    }
+}
+
+/// The scheme's constants for [`PairTerm::of`].
+#[derive(Clone, Copy)]
+struct Constants {
+    kernel: crate::kernel::QuinticKernel,
+    h: Real,
+    theta_h2: Real,
+    alpha: Real,
+}
+
+impl PairTerm {
+    #[inline(always)]
+    fn of(k: &Constants, a: Side, b: Side, r_ij: Vec2, r: Real) -> Self {
+        // Π's denominator uses r² as computed, not r·r after the square root: the loop
+        // runs at the latency of its longest chain (docs/performance.md).
+        let r2 = r_ij.length_squared();
+        let grad = k.kernel.gradient(r_ij, r);
+        let u_ij = a.vel - b.vel;
+        let dot = u_ij.dot(r_ij);
+        // Πᵢⱼ = −α μᵢⱼ (cᵢ + cⱼ)/(ρᵢ + ρⱼ), μᵢⱼ = h uᵢⱼ·rᵢⱼ/(r² + θh²), one division.
+        let pi_ij = if dot < 0.0 && k.alpha > 0.0 {
+            -k.alpha * k.h * dot * (a.c + b.c) / ((r2 + k.theta_h2) * (a.rho + b.rho))
+        } else {
+            0.0
+        };
+        Self {
+            grad,
+            momentum: a.pressure_term + b.pressure_term + pi_ij,
+            continuity: u_ij.dot(grad),
+        }
+    }
+}
+
+/// Writes Duᵢ/Dt (without body forces) and Dρᵢ/Dt for every particle. Each fluid pair is
+/// evaluated once, for both particles ([`NeighbourGrid::for_each_pair`]): the momentum term
+/// is antisymmetric (∇ⱼWⱼᵢ = −∇ᵢWᵢⱼ) and the continuity term symmetric.
 pub fn continuity_momentum(
     mut store: ResMut<ParticleStore>,
     ghosts: Res<GhostParticles>,
     grid: Res<NeighbourGrid>,
     fluid: Res<Fluid>,
     viscosity: Res<Viscosity>,
+    mut sums: ResMut<RateSums>,
 ) {
     let kernel = fluid.kernel;
-    let h = kernel.h();
-    let theta_h2 = viscosity.theta * h * h;
-    let alpha = viscosity.alpha;
+    let k = Constants {
+        kernel,
+        h: kernel.h(),
+        theta_h2: viscosity.theta * kernel.h() * kernel.h(),
+        alpha: viscosity.alpha,
+    };
+    let sums = &mut sums.0;
+    sums.clear();
+    sums.resize(store.len(), RateSum::default());
+    {
+        let view = store.fields().trimmed();
+        let ghost_view = ghosts.fields().trimmed();
+        grid.for_each_pair(
+            view.pos,
+            ghost_view.pos,
+            sums,
+            |s_i, s_j, i, j, r_ij, r| {
+                let t = PairTerm::of(&k, Side::of(&view, i), Side::of(&view, j), r_ij, r);
+                s_i.acc -= t.grad * (view.mass[j] * t.momentum);
+                s_j.acc += t.grad * (view.mass[i] * t.momentum);
+                s_i.div += view.volume[j] * t.continuity;
+                s_j.div += view.volume[i] * t.continuity;
+            },
+            |s_i, i, j, r_ij, r| {
+                let t = PairTerm::of(&k, Side::of(&view, i), Side::of(&ghost_view, j), r_ij, r);
+                s_i.acc -= t.grad * (ghost_view.mass[j] * t.momentum);
+                s_i.div += ghost_view.volume[j] * t.continuity;
+            },
+        );
+    }
     let (view, out) = store.split();
-    let ghost_view = ghosts.fields();
     out.acc
         .par_iter_mut()
         .zip(out.drho.par_iter_mut())
-        .enumerate()
-        .with_min_len(64)
-        .for_each(|(i, (acc_i, drho_i))| {
-            let (pos_i, vel_i, rho_i) = (view.pos[i], view.vel[i], view.rho[i]);
-            let p_term_i = view.pressure_term[i];
-            let c_i = view.sound_speed[i];
-            let mut a = Vec2::ZERO;
-            let mut div = 0.0;
-            grid.for_each_neighbour(i, pos_i, &view, &ghost_view, |nb, j, r_ij, r| {
-                // Π's denominator uses r² as computed, not r·r after the square root: the
-                // loop runs at the latency of its longest chain (docs/performance.md).
-                let r2 = r_ij.length_squared();
-                let grad = kernel.gradient(r_ij, r);
-                let u_ij = vel_i - nb.vel[j];
-                let dot = u_ij.dot(r_ij);
-                // Πᵢⱼ = −α μᵢⱼ (cᵢ + cⱼ)/(ρᵢ + ρⱼ), μᵢⱼ = h uᵢⱼ·rᵢⱼ/(r² + θh²), one division.
-                let pi_ij = if dot < 0.0 && alpha > 0.0 {
-                    -alpha * h * dot * (c_i + nb.sound_speed[j])
-                        / ((r2 + theta_h2) * (rho_i + nb.rho[j]))
-                } else {
-                    0.0
-                };
-                a -= grad * (nb.mass[j] * (p_term_i + nb.pressure_term[j] + pi_ij));
-                div += nb.volume[j] * u_ij.dot(grad);
-            });
-            *acc_i = a;
-            *drho_i = rho_i * div;
+        .zip(sums.par_iter())
+        .zip(view.rho.par_iter())
+        .with_min_len(512)
+        .for_each(|(((acc, drho), s), rho)| {
+            *acc = s.acc;
+            *drho = rho * s.div;
         });
 }

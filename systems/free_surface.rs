@@ -60,16 +60,23 @@ pub fn detect_free_surface(
     let threshold = settings.threshold;
     let rho0 = fluid.rest_density;
     let (view, out) = store.split();
-    let ghost_view = ghosts.fields();
+    // The count is symmetric in the pair: each fluid pair is counted once, for both.
+    out.neighbour_count.fill(0);
+    grid.for_each_pair(
+        view.pos,
+        &ghosts.pos,
+        out.neighbour_count,
+        |n_i, n_j, _, _, _, _| {
+            *n_i += 1;
+            *n_j += 1;
+        },
+        |n_i, _, _, _, _| *n_i += 1,
+    );
     out.neighbour_count
-        .par_iter_mut()
+        .par_iter()
         .zip(out.phase.par_iter_mut())
-        .enumerate()
-        .with_min_len(64)
-        .for_each(|(i, (count, phase))| {
-            let mut n = 0;
-            grid.for_each_neighbour(i, view.pos[i], &view, &ghost_view, |_, _, _, _| n += 1);
-            *count = n;
+        .with_min_len(512)
+        .for_each(|(&n, phase)| {
             *phase = if n < threshold {
                 Phase::FreeSurface
             } else {

@@ -1,5 +1,6 @@
 //! The same scene gives a bitwise identical state, whatever the thread count: the pair loops
-//! write per particle, the sort is a stable counting sort, and no sum depends on the split.
+//! write per particle or in fixed rounds of cell columns (symmetric pairs), the sort is a
+//! stable counting sort, and no sum depends on the split.
 
 use slosh_ecs::prelude::*;
 use std::hash::{Hash, Hasher};

@@ -32,11 +32,12 @@ pub const SKIN_FRACTION: Real = 0.1;
 /// for the list build).
 pub const LIST_BLOCK: usize = 512;
 
-/// Where slot i's lists lie in its block's buffer: fluid neighbours `fluid..ghost`, ghosts
-/// `ghost..end`.
+/// Where slot i's lists lie in its block's buffer: fluid neighbours `fluid..ghost` (in
+/// ascending slot order, those above i from `upper`), ghosts `ghost..end`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 struct ListBounds {
     fluid: u32,
+    upper: u32,
     ghost: u32,
     end: u32,
 }
@@ -222,8 +223,19 @@ impl NeighbourGrid {
                     let p = fluid_pos[i];
                     let fluid = list.len() as u32;
                     let ghost = scan(p, fluid_start, fluid_pos, i, list);
+                    // The scan walks the rows upwards and each row's slots in order, so
+                    // the fluid list is ascending and the slots above i are its tail.
+                    let upper = fluid
+                        + list[fluid as usize..ghost as usize]
+                            .partition_point(|&j| (j as usize) < i)
+                            as u32;
                     let end = scan(p, ghost_start, ghost_pos, usize::MAX, list);
-                    *bound = ListBounds { fluid, ghost, end };
+                    *bound = ListBounds {
+                        fluid,
+                        upper,
+                        ghost,
+                        end,
+                    };
                 }
             });
     }
@@ -264,6 +276,111 @@ impl NeighbourGrid {
             }
         }
     }
+
+    /// Visits every pair of fluid particles within the support once, as `pair(sᵢ, sⱼ, i, j,
+    /// rᵢⱼ, r)` with i < j, and every (fluid particle, ghost) pair as `ghost_pair(sᵢ, i, j,
+    /// rᵢⱼ, r)`, where sᵢ and sⱼ are the two particles' entries of `sums`: a pair term is
+    /// evaluated once and added to both particles (symmetric pairs, half the work of
+    /// [`Self::for_each_neighbour`] for an antisymmetric interaction).
+    ///
+    /// Parallel without locks and deterministic: a particle's fluid neighbours lie in its own
+    /// cell column and the two beside it, so the columns are visited in three rounds (column
+    /// index mod 3), the columns of one round at once, each by one task, bottom to top in
+    /// slot order. In a round a particle's entry is written only by the one column of that
+    /// round within one column of it, so every entry receives its terms in the same order
+    /// whatever the thread count. `positions` are the current positions (the lists'
+    /// validity as in [`Self::for_each_neighbour`]).
+    pub fn for_each_pair<S: Copy + Send + Sync>(
+        &self,
+        positions: &[Vec2],
+        ghost_positions: &[Vec2],
+        sums: &mut [S],
+        pair: impl Fn(&mut S, &mut S, usize, usize, Vec2, Real) + Sync,
+        ghost_pair: impl Fn(&mut S, usize, usize, Vec2, Real) + Sync,
+    ) {
+        use rayon::prelude::*;
+        assert_eq!(sums.len(), self.bounds.len(), "one sum per listed slot");
+        assert_eq!(
+            positions.len(),
+            self.bounds.len(),
+            "one position per listed slot"
+        );
+        let r2max = self.support * self.support;
+        let shared = SharedSums(sums.as_mut_ptr());
+        let shared = &shared;
+        let column = |cx: usize| {
+            for cz in 0..self.nz {
+                let cell = cz * self.nx + cx;
+                for i in self.fluid_start[cell] as usize..self.fluid_start[cell + 1] as usize {
+                    let p = positions[i];
+                    let list = &self.lists[i / LIST_BLOCK];
+                    let b = self.bounds[i];
+                    // SAFETY: slot i is in this task's column; see `SharedSums`.
+                    let mut s_i = unsafe { shared.read(i) };
+                    for &j in &list[b.upper as usize..b.ghost as usize] {
+                        let j = j as usize;
+                        let r_ij = p - positions[j];
+                        let r2 = r_ij.length_squared();
+                        if r2 < r2max && r2 > 0.0 {
+                            // SAFETY: j ≠ i lies within one column of this task's.
+                            pair(&mut s_i, unsafe { shared.get(j) }, i, j, r_ij, r2.sqrt());
+                        }
+                    }
+                    for &j in &list[b.ghost as usize..b.end as usize] {
+                        let j = j as usize;
+                        let r_ij = p - ghost_positions[j];
+                        let r2 = r_ij.length_squared();
+                        if r2 < r2max && r2 > 0.0 {
+                            ghost_pair(&mut s_i, i, j, r_ij, r2.sqrt());
+                        }
+                    }
+                    // SAFETY: as for the read.
+                    unsafe { shared.write(i, s_i) };
+                }
+            }
+        };
+        for round in 0..3 {
+            (0..self.nx.saturating_sub(round).div_ceil(3))
+                .into_par_iter()
+                .for_each(|k| column(round + 3 * k));
+        }
+    }
+}
+
+/// The sums of [`NeighbourGrid::for_each_pair`], shared by the tasks of one round.
+///
+/// Soundness: a task owns one cell column cx and touches only the entries of slots in
+/// columns cx − 1 ..= cx + 1 (its own slots, and the fluid neighbours in their lists, which
+/// the list build took from those columns' cells only). The tasks of a round are three
+/// columns apart, so their entry sets are disjoint, and a task holds at most one reference
+/// into the array at a time (sᵢ is a copy, written back once).
+struct SharedSums<S>(*mut S);
+
+// SAFETY: see the type's documentation: concurrent tasks touch disjoint entries.
+unsafe impl<S: Send> Sync for SharedSums<S> {}
+
+impl<S: Copy> SharedSums<S> {
+    /// # Safety
+    /// `k` is in bounds and no other task touches entry k during the round.
+    #[inline(always)]
+    unsafe fn read(&self, k: usize) -> S {
+        unsafe { *self.0.add(k) }
+    }
+
+    /// # Safety
+    /// As for [`Self::read`].
+    #[inline(always)]
+    unsafe fn write(&self, k: usize, s: S) {
+        unsafe { *self.0.add(k) = s }
+    }
+
+    /// # Safety
+    /// As for [`Self::read`], and no other reference to entry k is alive.
+    #[inline(always)]
+    #[allow(clippy::mut_from_ref)]
+    unsafe fn get(&self, k: usize) -> &mut S {
+        unsafe { &mut *self.0.add(k) }
+    }
 }
 
 /// Cell coordinates of `p` in a grid with lower-left corner `origin`, clamped into it.
@@ -273,4 +390,150 @@ fn cell_coords(origin: Vec2, cell_size: Real, nx: usize, nz: usize, p: Vec2) -> 
     let cx = (rel.x.max(0.0) as usize).min(nx - 1);
     let cz = (rel.y.max(0.0) as usize).min(nz - 1);
     (cx, cz)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A grid over a 1 × 0.5 m tank with a jittered lattice of `n_x` × `n_z` particles,
+    /// sorted by cell as the neighbour-grid system sorts them, and a row of ghosts below.
+    fn cloud(n_x: usize, n_z: usize) -> (NeighbourGrid, Vec<Vec2>, Vec<Vec2>) {
+        let tank = Tank {
+            length: 1.0,
+            height: 0.5,
+        };
+        let dx = 1.0 / n_x as Real;
+        let mut grid = NeighbourGrid::new(&tank, 3.0 * 1.33 * dx);
+        let mut seed = 12345u64;
+        let mut jitter = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 33) as Real / (1u64 << 31) as Real - 0.5) * 0.4 * dx
+        };
+        let mut pos: Vec<Vec2> = (0..n_x * n_z)
+            .map(|k| {
+                let (a, b) = ((k % n_x) as Real, (k / n_x) as Real);
+                Vec2::new(
+                    tank.left() + (a + 0.5) * dx + jitter(),
+                    (b + 0.5) * dx + jitter(),
+                )
+            })
+            .collect();
+        let ghosts: Vec<Vec2> = pos
+            .iter()
+            .filter(|p| p.y < 3.0 * dx)
+            .map(|p| Vec2::new(p.x, -p.y))
+            .collect();
+        let sort = |grid: &NeighbourGrid, pts: &mut Vec<Vec2>, start: &mut Vec<u32>| {
+            let cells: Vec<u32> = pts.iter().map(|&p| grid.cell_of(p) as u32).collect();
+            let mut cursor = vec![0; grid.cell_count()];
+            let mut dest = vec![0; pts.len()];
+            NeighbourGrid::counting_sort(&cells, start, &mut cursor, &mut dest);
+            let mut sorted = pts.clone();
+            for (k, &d) in dest.iter().enumerate() {
+                sorted[d as usize] = pts[k];
+            }
+            *pts = sorted;
+        };
+        let (mut fluid_start, mut ghost_start) =
+            (grid.fluid_start.clone(), grid.ghost_start.clone());
+        sort(&grid, &mut pos, &mut fluid_start);
+        let mut ghosts = ghosts;
+        sort(&grid, &mut ghosts, &mut ghost_start);
+        grid.fluid_start = fluid_start;
+        grid.ghost_start = ghost_start;
+        grid.build_lists(&pos, &ghosts);
+        (grid, pos, ghosts)
+    }
+
+    #[derive(Clone, Copy, Default, Debug, PartialEq)]
+    struct Sum {
+        count: u32,
+        odd: Vec2,
+        even: Real,
+    }
+
+    fn pair_sums(grid: &NeighbourGrid, pos: &[Vec2], ghosts: &[Vec2]) -> Vec<Sum> {
+        let mut sums = vec![Sum::default(); pos.len()];
+        grid.for_each_pair(
+            pos,
+            ghosts,
+            &mut sums,
+            |s_i, s_j, _, _, r_ij, r| {
+                s_i.count += 1;
+                s_j.count += 1;
+                s_i.odd += r_ij * r;
+                s_j.odd -= r_ij * r;
+                s_i.even += r * r;
+                s_j.even += r * r;
+            },
+            |s_i, _, _, r_ij, r| {
+                s_i.count += 1;
+                s_i.odd += r_ij * r;
+                s_i.even += r * r;
+            },
+        );
+        sums
+    }
+
+    #[test]
+    fn symmetric_pairs_give_every_particle_the_sums_of_its_own_neighbours() {
+        let (grid, pos, ghosts) = cloud(60, 20);
+        let sums = pair_sums(&grid, &pos, &ghosts);
+        let store = crate::particles::ParticleStore::with_len(pos.len());
+        let mut ghost_store = crate::particles::ParticleStore::with_len(ghosts.len());
+        ghost_store.pos.clone_from(&ghosts);
+        let (fluid_view, ghost_view) = (
+            crate::particles::FieldView {
+                pos: &pos,
+                ..store.fields()
+            },
+            ghost_store.fields(),
+        );
+        for (i, s) in sums.iter().enumerate() {
+            let mut direct = Sum::default();
+            grid.for_each_neighbour(i, pos[i], &fluid_view, &ghost_view, |_, _, r_ij, r| {
+                direct.count += 1;
+                direct.odd += r_ij * r;
+                direct.even += r * r;
+            });
+            assert!(
+                direct.count > 5,
+                "slot {i}: only {} neighbours",
+                direct.count
+            );
+            assert_eq!(s.count, direct.count, "slot {i}");
+            assert!(
+                (s.odd - direct.odd).length() < 1e-14,
+                "slot {i}: {s:?} {direct:?}"
+            );
+            assert!(
+                (s.even - direct.even).abs() < 1e-14,
+                "slot {i}: {s:?} {direct:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn symmetric_pairs_sum_in_the_same_order_on_any_thread_count() {
+        let (grid, pos, ghosts) = cloud(60, 20);
+        let on = |threads| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| pair_sums(&grid, &pos, &ghosts))
+        };
+        let one = on(1);
+        for threads in [2, 3, 7] {
+            assert!(
+                one.iter().zip(on(threads)).all(|(a, b)| a.count == b.count
+                    && a.odd.to_array().map(f64::to_bits) == b.odd.to_array().map(f64::to_bits)
+                    && a.even.to_bits() == b.even.to_bits()),
+                "{threads} threads differ from one"
+            );
+        }
+    }
 }
