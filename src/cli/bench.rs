@@ -83,7 +83,9 @@ pub fn bench(args: &BenchArgs) -> i32 {
         let particles = sim.particle_count() as f64;
         let ghosts = sim.world.resource::<GhostParticles>().len();
         // Neighbours inside the support per step, summed over particles (fluid and ghost
-        // neighbours); each is evaluated twice per step by the predictor-corrector.
+        // neighbours); each is evaluated twice per step by the predictor-corrector. These
+        // are directed interactions (i with j and j with i count apart), so the figure stays
+        // comparable when the symmetric pass computes one term for both.
         let store = sim.world.resource::<ParticleStore>();
         let pairs: u64 = if store.neighbour_count.iter().any(|&c| c > 0) {
             store.neighbour_count.iter().map(|&c| u64::from(c)).sum()
