@@ -5,6 +5,7 @@
 //! * Monaghan artificial viscosity, Eqs. 8–9: Πᵢⱼ = −α μᵢⱼ (cᵢ + cⱼ)/(ρᵢ + ρⱼ) when
 //!   uᵢⱼ·rᵢⱼ < 0, with μᵢⱼ = h uᵢⱼ·rᵢⱼ / (rᵢⱼ² + θh²).
 //!
+//! Each fluid pair is evaluated once for both particles (`NeighbourGrid::for_each_pair`).
 //! Neighbours are fluid particles and wall ghosts alike. Body forces are added afterwards, in
 //! `EvalSet::Forces`.
 

@@ -13,6 +13,11 @@
 //! lists cost what its neighbours need (about 4 bytes each), not the most any particle
 //! needs. The buffers keep their capacity over rebuilds (no allocation once grown).
 //!
+//! Two traversals: [`NeighbourGrid::for_each_neighbour`] gives one particle all its
+//! neighbours; [`NeighbourGrid::for_each_pair`] gives every fluid pair once, with both
+//! particles' sums, for interactions that are symmetric or antisymmetric in the pair (the
+//! rates, APD, the neighbour count: half the pair evaluations).
+//!
 //! The lists stay valid while no particle has moved more than half the skin since they were
 //! built (no pair can then have closed in from beyond support + skin to inside the support),
 //! so they are kept for as many steps as that allows (Verlet lists): the grid is rebuilt
