@@ -29,6 +29,10 @@ use crate::math::{Real, Vec2};
 use crate::particles::FieldView;
 use crate::tank::Tank;
 use bevy_ecs::prelude::*;
+use column_schedule::ColumnSchedule;
+use std::sync::{Mutex, PoisonError};
+
+mod column_schedule;
 
 /// Skin added to the support radius, as a fraction of the support.
 pub const SKIN_FRACTION: Real = 0.1;
@@ -48,7 +52,7 @@ struct ListBounds {
 }
 
 /// Cell grid with the slot ranges of fluid particles and of ghosts in each cell.
-#[derive(Resource, Debug, Clone)]
+#[derive(Resource, Debug)]
 pub struct NeighbourGrid {
     /// Lower-left corner of cell (0, 0).
     pub origin: Vec2,
@@ -87,6 +91,8 @@ pub struct NeighbourGrid {
     lists: Vec<Vec<u32>>,
     /// Store slot i's lists in `lists[i / LIST_BLOCK]`.
     bounds: Vec<ListBounds>,
+    /// The order of the column tasks of [`Self::for_each_pair`].
+    columns: Mutex<ColumnSchedule>,
 }
 
 impl NeighbourGrid {
@@ -115,6 +121,7 @@ impl NeighbourGrid {
             stale: true,
             lists: Vec::new(),
             bounds: Vec::new(),
+            columns: Mutex::new(ColumnSchedule::new(nx)),
         }
     }
 
@@ -289,12 +296,13 @@ impl NeighbourGrid {
     /// [`Self::for_each_neighbour`] for an antisymmetric interaction).
     ///
     /// Parallel without locks and deterministic: a particle's fluid neighbours lie in its own
-    /// cell column and the two beside it, so the columns are visited in three rounds (column
-    /// index mod 3), the columns of one round at once, each by one task, bottom to top in
-    /// slot order. In a round a particle's entry is written only by the one column of that
-    /// round within one column of it, so every entry receives its terms in the same order
-    /// whatever the thread count. `positions` are the current positions (the lists'
-    /// validity as in [`Self::for_each_neighbour`]).
+    /// cell column and the two beside it, so one task per column, bottom to top in slot
+    /// order, touches only the entries of three columns; tasks whose columns are at most two
+    /// apart never run at once, and run in a fixed order (ranked in three rounds by column
+    /// index mod 3, each column started as soon as its conflicts of earlier rounds are done:
+    /// `column_schedule`). Every entry so receives its terms in the same order whatever the
+    /// thread count. `positions` are the current positions (the lists' validity as in
+    /// [`Self::for_each_neighbour`]).
     pub fn for_each_pair<S: Copy + Send + Sync>(
         &self,
         positions: &[Vec2],
@@ -303,7 +311,6 @@ impl NeighbourGrid {
         pair: impl Fn(&mut S, &mut S, usize, usize, Vec2, Real) + Sync,
         ghost_pair: impl Fn(&mut S, usize, usize, Vec2, Real) + Sync,
     ) {
-        use rayon::prelude::*;
         assert_eq!(sums.len(), self.bounds.len(), "one sum per listed slot");
         assert_eq!(
             positions.len(),
@@ -344,21 +351,22 @@ impl NeighbourGrid {
                 }
             }
         };
-        for round in 0..3 {
-            (0..self.nx.saturating_sub(round).div_ceil(3))
-                .into_par_iter()
-                .for_each(|k| column(round + 3 * k));
-        }
+        self.columns
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .run(column);
     }
 }
 
-/// The sums of [`NeighbourGrid::for_each_pair`], shared by the tasks of one round.
+/// The sums of [`NeighbourGrid::for_each_pair`], shared by its column tasks.
 ///
 /// Soundness: a task owns one cell column cx and touches only the entries of slots in
 /// columns cx − 1 ..= cx + 1 (its own slots, and the fluid neighbours in their lists, which
-/// the list build took from those columns' cells only). The tasks of a round are three
-/// columns apart, so their entry sets are disjoint, and a task holds at most one reference
-/// into the array at a time (sᵢ is a copy, written back once).
+/// the list build took from those columns' cells only). Tasks of columns at most two apart
+/// never run at once (`column_schedule`: a column starts only after its conflicts of earlier
+/// rounds have finished, and those of later rounds wait for it), so concurrent tasks touch
+/// disjoint entries, and a task holds at most one reference into the array at a time (sᵢ
+/// is a copy, written back once).
 struct SharedSums<S>(*mut S);
 
 // SAFETY: see the type's documentation: concurrent tasks touch disjoint entries.
@@ -366,7 +374,7 @@ unsafe impl<S: Send> Sync for SharedSums<S> {}
 
 impl<S: Copy> SharedSums<S> {
     /// # Safety
-    /// `k` is in bounds and no other task touches entry k during the round.
+    /// `k` is in bounds and no concurrent task touches entry k.
     #[inline(always)]
     unsafe fn read(&self, k: usize) -> S {
         unsafe { *self.0.add(k) }
