@@ -12,7 +12,7 @@ use std::time::Instant;
 /// Arguments of `bench`.
 #[derive(Args, Debug, Clone)]
 pub struct BenchArgs {
-    /// The scene [default: scenes/case1.ron].
+    /// The scene file (RON).
     #[arg(default_value = "scenes/case1.ron")]
     pub scene: PathBuf,
     /// Timed steps.

@@ -14,7 +14,7 @@
 //! The ready columns go to a fixed array, filled as the countdowns reach zero and drained
 //! by one parallel loop of workers: nothing is allocated per pass.
 
-use std::sync::atomic::{AtomicU32, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU32, AtomicUsize, Ordering};
 
 /// No column in this slot of the ready array yet.
 const EMPTY: u32 = u32::MAX;
@@ -32,6 +32,9 @@ pub(super) struct ColumnSchedule {
     filled: AtomicUsize,
     /// Slots of `ready` claimed by the workers.
     claimed: AtomicUsize,
+    /// A column task panicked: the columns waiting for it will never be ready, so the other
+    /// workers stop waiting and the panic reaches the caller instead of a hang.
+    abandoned: AtomicBool,
 }
 
 impl ColumnSchedule {
@@ -46,6 +49,7 @@ impl ColumnSchedule {
             ready: (0..nx).map(|_| AtomicU32::new(EMPTY)).collect(),
             filled: AtomicUsize::new(0),
             claimed: AtomicUsize::new(0),
+            abandoned: AtomicBool::new(false),
         }
     }
 
@@ -62,6 +66,7 @@ impl ColumnSchedule {
         }
         *self.claimed.get_mut() = 0;
         *self.filled.get_mut() = 0;
+        *self.abandoned.get_mut() = false;
         for c in 0..nx {
             if self.waits_for[c] == 0 {
                 let k = self.filled.get_mut();
@@ -88,8 +93,12 @@ impl ColumnSchedule {
             if k >= nx {
                 return;
             }
-            let c = self.wait_for_slot(k);
+            let Some(c) = self.wait_for_slot(k) else {
+                return;
+            };
+            let unwinding = AbandonOnUnwind(&self.abandoned);
             column(c);
+            std::mem::forget(unwinding);
             for d in conflicts(c, nx).filter(|&d| d % 3 > c % 3) {
                 // AcqRel: the last one down sees every earlier conflict's writes, and
                 // passes them on through the ready slot.
@@ -101,13 +110,17 @@ impl ColumnSchedule {
         }
     }
 
-    /// The column in ready slot `k`, once one is put there.
-    fn wait_for_slot(&self, k: usize) -> usize {
+    /// The column in ready slot `k`, once one is put there; `None` if a column task
+    /// panicked.
+    fn wait_for_slot(&self, k: usize) -> Option<usize> {
         let mut spins = 0u32;
         loop {
             let c = self.ready[k].load(Ordering::Acquire);
             if c != EMPTY {
-                return c as usize;
+                return Some(c as usize);
+            }
+            if self.abandoned.load(Ordering::Relaxed) {
+                return None;
             }
             spins += 1;
             if spins < 64 {
@@ -116,6 +129,16 @@ impl ColumnSchedule {
                 std::thread::yield_now();
             }
         }
+    }
+}
+
+/// Marks the pass abandoned when dropped, i.e. when the column task it guards unwinds
+/// (it is forgotten when the task returns).
+struct AbandonOnUnwind<'a>(&'a AtomicBool);
+
+impl Drop for AbandonOnUnwind<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Relaxed);
     }
 }
 
@@ -160,6 +183,27 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_panicking_column_reaches_the_caller_instead_of_hanging() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(3)
+            .build()
+            .unwrap();
+        let mut schedule = ColumnSchedule::new(40);
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            pool.install(|| schedule.run(|c| assert_ne!(c, 0, "column 0 fails")))
+        }));
+        assert!(outcome.is_err());
+        // The schedule is reset by the next pass.
+        let ran = AtomicUsize::new(0);
+        pool.install(|| {
+            schedule.run(|_| {
+                ran.fetch_add(1, Ordering::Relaxed);
+            })
+        });
+        assert_eq!(ran.into_inner(), 40);
     }
 
     #[test]
