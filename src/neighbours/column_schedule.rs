@@ -97,7 +97,7 @@ impl ColumnSchedule {
                 return;
             };
             let unwinding = AbandonOnUnwind(&self.abandoned);
-            column(c);
+            run_column(column, c);
             std::mem::forget(unwinding);
             for d in conflicts(c, nx).filter(|&d| d % 3 > c % 3) {
                 // AcqRel: the last one down sees every earlier conflict's writes, and
@@ -130,6 +130,13 @@ impl ColumnSchedule {
             }
         }
     }
+}
+
+/// Runs one column task, compiled as a function of its own: inlined into the worker loop,
+/// beside its atomics, the pair loop ran 10 % slower on one thread.
+#[inline(never)]
+fn run_column(column: &impl Fn(usize), c: usize) {
+    column(c)
 }
 
 /// Marks the pass abandoned when dropped, i.e. when the column task it guards unwinds
