@@ -4,16 +4,18 @@
 //!
 //! What is saved is what the next step reads: every particle's position, velocity, density,
 //! pressure and phase (by particle id), the step and time, the output frame count and the
-//! wall-contact count, and the neighbour grid's state: each particle's position when the
-//! grid was last rebuilt and at the last gather. From those, [`Checkpoint::restore`]
+//! wall-contact count, and the neighbour grid's state: its skin, and each particle's
+//! position when the grid was last rebuilt and at the last gather. From those, [`Checkpoint::restore`]
 //! rebuilds the cell order, the ghost set and the neighbour lists exactly as the
 //! uninterrupted run holds them (they are kept over several steps, and the order of every
 //! pair sum follows them). The pressures come from the equation of state. The scene text
 //! (after `--set`) is stored too: a checkpoint only resumes the scene it was written for.
 //!
 //! Layout, little-endian: `SLOSHCKP`, format version (u32), payload length (u64), CRC-32 of
-//! the payload (u32), payload. Version 1 (no grid state) still resumes: the grid is then
-//! rebuilt at the first step, a continuation equal to round-off, not bit for bit.
+//! the payload (u32), payload. Version 3 added the skin after the grid state; version 2 (no
+//! skin) resumes with the starting skin, bit for bit unless the run had widened it.
+//! Version 1 (no grid state) still resumes: the grid is then rebuilt at the first step, a
+//! continuation equal to round-off, not bit for bit.
 
 use crate::clock::SimClock;
 use crate::diagnostics::RunStatus;
@@ -28,7 +30,7 @@ use std::io::Write;
 use std::path::Path;
 
 const MAGIC: &[u8; 8] = b"SLOSHCKP";
-const VERSION: u32 = 2;
+const VERSION: u32 = 3;
 
 /// One particle's saved state.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -55,6 +57,8 @@ pub struct Checkpoint {
     /// By particle id: position at the last grid rebuild and at the last gather; empty
     /// before the first step (or from a version 1 file).
     grid: Vec<(Vec2, Vec2)>,
+    /// The neighbour grid's skin \[m\]; 0 from a version 1 or 2 file (the starting skin).
+    skin: Real,
 }
 
 impl Checkpoint {
@@ -112,6 +116,7 @@ impl Checkpoint {
                 .map_or(0, |c| c.total),
             particles,
             grid,
+            skin: nb.skin,
         }
     }
 
@@ -170,7 +175,9 @@ impl Checkpoint {
             }
         };
         set_positions(sim, &|id| self.grid[id].0);
-        sim.world.resource_mut::<NeighbourGrid>().request_rebuild();
+        let mut nb = sim.world.resource_mut::<NeighbourGrid>();
+        nb.set_skin(self.skin);
+        nb.request_rebuild();
         sim.world.run_schedule(NeighbourSearch);
         set_positions(sim, &|id| self.particles[id].pos);
         let slots = sim.world.resource::<ParticleStore>().slot_of_id.clone();
@@ -201,6 +208,7 @@ impl Checkpoint {
                 b.extend_from_slice(&v.to_le_bytes());
             }
         }
+        b.extend_from_slice(&self.skin.to_le_bytes());
         b
     }
 
@@ -227,7 +235,7 @@ impl Checkpoint {
             return Err("not a slosh-ecs checkpoint".into());
         }
         let version = u32::from_le_bytes(bytes[8..12].try_into().unwrap());
-        if version != VERSION && version != 1 {
+        if !(1..=VERSION).contains(&version) {
             return Err(format!(
                 "checkpoint format version {version}, this build reads {VERSION}"
             ));
@@ -280,6 +288,7 @@ impl Checkpoint {
                 grid.push((Vec2::new(v[0], v[1]), Vec2::new(v[2], v[3])));
             }
         }
+        let skin = if version >= 3 { r.f64()? } else { 0.0 };
         Ok(Self {
             scene_text,
             step,
@@ -288,6 +297,7 @@ impl Checkpoint {
             wall_reflections,
             particles,
             grid,
+            skin,
         })
     }
 }

@@ -1,6 +1,7 @@
 //! Failure detection: every step, within that step, the state is checked for non-finite
 //! values, particles outside the tank, density deviations beyond the scene's bound and
-//! particles that moved farther than the neighbour grid allows. A failure stops the run with
+//! particles that moved farther than the neighbour lists allow (at the positions the step's
+//! pair passes used: before APD's shift, the step's last move). A failure stops the run with
 //! a [`Diagnosis`]: where, what, and the likely cause.
 
 use crate::clock::SimClock;
@@ -9,6 +10,7 @@ use crate::math::Real;
 use crate::neighbours::NeighbourGrid;
 use crate::particles::ParticleStore;
 use crate::simulation::SceneResource;
+use crate::systems::apd::Apd;
 use crate::tank::Tank;
 use bevy_ecs::prelude::*;
 use std::fmt;
@@ -48,6 +50,7 @@ pub struct RunStatus {
 }
 
 /// Checks the end-of-step state in the store.
+#[allow(clippy::too_many_arguments)] // a system: one parameter per resource it reads
 pub fn check_state(
     store: Res<ParticleStore>,
     grid: Res<NeighbourGrid>,
@@ -55,6 +58,7 @@ pub fn check_state(
     fluid: Res<Fluid>,
     scene: Res<SceneResource>,
     clock: Res<SimClock>,
+    apd: Option<Res<Apd>>,
     mut status: ResMut<RunStatus>,
 ) {
     if status.failure.is_some() {
@@ -62,6 +66,12 @@ pub fn check_state(
     }
     let bound = scene.0.scheme.density_bound;
     let max_move = 0.5 * grid.skin;
+    let shifts = apd.as_ref().map_or(&[][..], |a| a.shifts());
+    let shifts = if shifts.len() == store.len() {
+        shifts
+    } else {
+        &[]
+    };
     let fail = |k: usize, what: String, cause: &str| Diagnosis {
         step: clock.step,
         time: clock.time,
@@ -71,6 +81,11 @@ pub fn check_state(
     };
     for k in 0..store.len() {
         let (p, v, rho) = (store.pos[k], store.vel[k], store.rho[k]);
+        let moved = if grid.binned_pos.len() == store.len() {
+            (p - shifts.get(k).copied().unwrap_or_default() - grid.binned_pos[k]).length()
+        } else {
+            0.0
+        };
         let diagnosis = if !(p.is_finite() && v.is_finite() && rho.is_finite()) {
             Some(fail(
                 k,
@@ -92,14 +107,11 @@ pub fn check_state(
                 ),
                 "c₀ too low for this flow speed (too compressible), or a pressure blow-up",
             ))
-        } else if grid.binned_pos.len() == store.len()
-            && (p - grid.binned_pos[k]).length() > max_move
-        {
+        } else if moved > max_move {
             Some(fail(
                 k,
                 format!(
-                    "moved {:.3e} m since the neighbour lists were built, more than half their skin ({max_move:.3e} m)",
-                    (p - grid.binned_pos[k]).length()
+                    "moved {moved:.3e} m since the neighbour lists were built, more than half their skin ({max_move:.3e} m)"
                 ),
                 "Δt above the CFL limit for this speed, or a system that moves particles by more than the grid's jump margin in one step",
             ))

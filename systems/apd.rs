@@ -48,6 +48,15 @@ pub struct Apd {
     sums: Vec<ApdSum>,
 }
 
+impl Apd {
+    /// This step's shift of each store slot \[m\] (empty before the first step). The shift
+    /// is the step's last move, after every pair pass of the step: the positions those
+    /// passes used are the current ones minus it.
+    pub fn shifts(&self) -> &[Vec2] {
+        &self.shift
+    }
+}
+
 /// One particle's sums over its neighbours: Σⱼ rᵢⱼ/rᵢⱼ³, Σⱼ (uᵢ − uⱼ)Wᵢⱼ, Σⱼ rᵢⱼ, Σⱼ Wᵢⱼ and
 /// Nᵢ (the W sums for the local coefficient only); a single pair's terms in the same form.
 #[derive(Clone, Copy, Debug, Default)]
@@ -114,7 +123,7 @@ impl Plugin for ApdPlugin {
         grid.jump_margin = if self.max_shift > 0.0 {
             grid.jump_margin.max(self.max_shift)
         } else {
-            0.5 * grid.skin
+            Real::INFINITY
         };
         sim.add_systems(Step, apd.in_set(StepSet::Shifting));
     }

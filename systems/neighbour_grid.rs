@@ -75,6 +75,9 @@ pub fn sort_into_cells(
         }
         write_slot(store, k, row);
     }
+    if kept {
+        grid.fit_skin(last_move.sqrt());
+    }
     if grid.needs_rebuild(farthest.sqrt(), last_move.sqrt()) {
         rebuild(&mut grid, store, &particles, scratch);
     }

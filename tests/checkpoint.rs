@@ -9,16 +9,34 @@ mod common;
 
 #[test]
 fn resumed_run_is_bitwise_identical() {
+    resumed_run_matches(1.0, "checkpoint_lib");
+}
+
+#[test]
+fn resumed_run_with_a_widened_skin_is_bitwise_identical() {
+    resumed_run_matches(1.8, "checkpoint_wide");
+}
+
+/// Runs 300 steps straight and resumed from a checkpoint taken at a step that keeps the
+/// neighbour lists, with the skin set to `skin_factor` times the starting one (the run does
+/// not narrow it back: the jump margin alone keeps it above a sixteenth of the move).
+fn resumed_run_matches(skin_factor: f64, dir: &str) {
     let scene = common::scene(
         "case1.ron",
         &["fluid.spacing=0.03", "scheme.time_step=4e-4"],
     );
-    let dir = common::temp_dir("checkpoint_lib");
+    let dir = common::temp_dir(dir);
     let path = dir.join("a.ckpt");
+    let widen = |sim: &mut Simulation| {
+        let mut grid = sim.world.resource_mut::<NeighbourGrid>();
+        let skin = grid.skin * skin_factor;
+        grid.set_skin(skin);
+    };
     // Checkpoint before a step that keeps the neighbour lists (they are rebuilt only every
     // few steps), so that the resumed run must restore them as they were.
     let rebuilds = |sim: &Simulation| sim.world.resource::<NeighbourGrid>().rebuilds;
     let mut scout = Simulation::from_scene(&scene);
+    widen(&mut scout);
     scout.run_steps(150).unwrap();
     let at = loop {
         let before = rebuilds(&scout);
@@ -28,7 +46,10 @@ fn resumed_run_is_bitwise_identical() {
         }
     };
     let mut straight = Simulation::from_scene(&scene);
+    widen(&mut straight);
     straight.run_steps(at).unwrap();
+    let skin = straight.world.resource::<NeighbourGrid>().skin;
+    assert!(skin > 0.0);
     Checkpoint::capture(&mut straight, "scene")
         .write(&path)
         .unwrap();
@@ -48,6 +69,7 @@ fn resumed_run_is_bitwise_identical() {
     assert_eq!(ckpt.step, at);
     let mut resumed = Simulation::from_scene(&scene);
     ckpt.restore(&mut resumed).unwrap();
+    assert_eq!(resumed.world.resource::<NeighbourGrid>().skin, skin);
     assert!(
         grid_state(&resumed) == kept,
         "the restored cell order, ghosts and lists differ from the run's"
@@ -145,18 +167,18 @@ fn version_1_checkpoint_without_grid_state_still_resumes() {
         &["fluid.spacing=0.03", "scheme.time_step=4e-4"],
     );
     let dir = common::temp_dir("checkpoint_v1");
-    let (v2, v1) = (dir.join("v2.ckpt"), dir.join("v1.ckpt"));
+    let (current, v1) = (dir.join("current.ckpt"), dir.join("v1.ckpt"));
     let mut straight = Simulation::from_scene(&scene);
     straight.run_steps(100).unwrap();
     Checkpoint::capture(&mut straight, "scene")
-        .write(&v2)
+        .write(&current)
         .unwrap();
     straight.run_steps(50).unwrap();
-    // The same file as version 1 wrote it: no grid section at the end of the payload
-    // (its particle count, then two positions per particle).
-    let bytes = std::fs::read(&v2).unwrap();
+    // The same file as version 1 wrote it: no grid section and no skin at the end of the
+    // payload (the particle count, two positions per particle, then the skin).
+    let bytes = std::fs::read(&current).unwrap();
     let n = straight.particle_count();
-    let payload = &bytes[24..bytes.len() - 8 - 32 * n];
+    let payload = &bytes[24..bytes.len() - 8 - 32 * n - 8];
     let mut old = b"SLOSHCKP".to_vec();
     old.extend_from_slice(&1u32.to_le_bytes());
     old.extend_from_slice(&(payload.len() as u64).to_le_bytes());

@@ -23,7 +23,10 @@
 //! so they are kept for as many steps as that allows (Verlet lists): the grid is rebuilt
 //! only when a particle's displacement since the build, plus twice the largest one-step move
 //! of the last step and the [`NeighbourGrid::jump_margin`], would pass half the skin during
-//! the coming step. The diagnostics check the invariant itself after every step.
+//! the coming step. The diagnostics check the invariant itself after every step. The skin
+//! starts at [`SKIN_FRACTION`] of the support and widens (the cells with it) when even lists
+//! rebuilt every step would not last one step ([`NeighbourGrid::fit_skin`]), then narrows
+//! back once the flow calms.
 
 use crate::math::{Real, Vec2};
 use crate::particles::FieldView;
@@ -60,8 +63,15 @@ pub struct NeighbourGrid {
     pub cell_size: Real,
     /// Kernel support radius 3h.
     pub support: Real,
-    /// Skin width.
+    /// Skin width: [`SKIN_FRACTION`] of the support, or wider while the flow needs it
+    /// ([`Self::fit_skin`]).
     pub skin: Real,
+    /// The skin the grid starts with and shrinks back to.
+    base_skin: Real,
+    /// Lower-left corner of the tank (its left wall, its floor).
+    tank_corner: Vec2,
+    /// Length and height of the tank.
+    tank_size: Vec2,
     /// Number of cells along x.
     pub nx: usize,
     /// Number of cells along z.
@@ -81,9 +91,9 @@ pub struct NeighbourGrid {
     /// Rebuilds since the start of the run.
     pub rebuilds: u64,
     /// The largest displacement in one step that a system may add beyond the motion with the
-    /// velocity (shifting, wall reflection) \[m\]. Starts at an eighth of the skin; a system
-    /// that moves particles further raises it in its plugin (APD raises it to its cap, or to
-    /// half the skin, a rebuild every step, when uncapped).
+    /// velocity (shifting, wall reflection) \[m\]. Starts at an eighth of the starting skin;
+    /// a system that moves particles further raises it in its plugin (APD raises it to its
+    /// cap, or to infinity, a rebuild every step, when uncapped).
     pub jump_margin: Real,
     /// No rebuild yet, or one requested: the next gather rebuilds.
     stale: bool,
@@ -100,19 +110,18 @@ impl NeighbourGrid {
     /// for kernel support `support`.
     pub fn new(tank: &Tank, support: Real) -> Self {
         let skin = SKIN_FRACTION * support;
-        let cell_size = support + skin;
-        let origin = Vec2::new(tank.left() - cell_size, -cell_size);
-        let nx = (tank.length / cell_size).ceil() as usize + 2;
-        let nz = (tank.height / cell_size).ceil() as usize + 2;
-        Self {
-            origin,
-            cell_size,
+        let mut grid = Self {
+            origin: Vec2::ZERO,
+            cell_size: 0.0,
             support,
-            skin,
-            nx,
-            nz,
-            fluid_start: vec![0; nx * nz + 1],
-            ghost_start: vec![0; nx * nz + 1],
+            skin: 0.0,
+            base_skin: skin,
+            tank_corner: Vec2::new(tank.left(), 0.0),
+            tank_size: Vec2::new(tank.length, tank.height),
+            nx: 0,
+            nz: 0,
+            fluid_start: Vec::new(),
+            ghost_start: Vec::new(),
             binned_pos: Vec::new(),
             gathered_pos: Vec::new(),
             rebuilt: false,
@@ -121,8 +130,63 @@ impl NeighbourGrid {
             stale: true,
             lists: Vec::new(),
             bounds: Vec::new(),
-            columns: Mutex::new(ColumnSchedule::new(nx)),
+            columns: Mutex::new(ColumnSchedule::new(0)),
+        };
+        grid.set_skin(skin);
+        grid
+    }
+
+    /// Lays the cells out for a skin of `skin` (clamped to between the starting skin,
+    /// [`SKIN_FRACTION`] of the support, and the support) and requests a rebuild. Cell edge
+    /// support + skin, one cell of margin around the tank.
+    pub fn set_skin(&mut self, skin: Real) {
+        let skin = skin.clamp(self.base_skin, self.support);
+        if skin == self.skin {
+            return;
         }
+        self.skin = skin;
+        self.cell_size = self.support + skin;
+        self.origin = self.tank_corner - Vec2::splat(self.cell_size);
+        self.nx = (self.tank_size.x / self.cell_size).ceil() as usize + 2;
+        self.nz = (self.tank_size.y / self.cell_size).ceil() as usize + 2;
+        let cells = self.nx * self.nz + 1;
+        self.fluid_start.resize(cells, 0);
+        self.ghost_start.resize(cells, 0);
+        *self
+            .columns
+            .get_mut()
+            .unwrap_or_else(PoisonError::into_inner) = ColumnSchedule::new(self.nx);
+        self.stale = true;
+    }
+
+    /// Fits the skin to the flow before the coming step, given `last_move`, the largest
+    /// one-step displacement of the last step: lists rebuilt now must last at least this
+    /// step, so the skin must hold twice the predicted move (twice the last move plus the
+    /// jump margin, as in [`Self::needs_rebuild`]). Where it does not, the skin grows to four
+    /// times the predicted move, so that the lists last about two steps; it shrinks back
+    /// (to four times the predicted move, never below the starting skin) once the predicted
+    /// move is below a sixteenth of it. Growth is what keeps a run going when a few
+    /// particles are flung far faster than the bulk (a jet at a roof impact: Case 2 at the
+    /// paper's resolution has one at 13 m/s, 0.2 Δx per step, for a tenth of a second); the
+    /// hysteresis keeps a short event from costing longer lists for the rest of the run.
+    /// Returns whether the cells changed (the next gather then rebuilds).
+    pub fn fit_skin(&mut self, last_move: Real) -> bool {
+        // An unbounded jump (uncapped shifting) is handled by rebuilding every step, not by
+        // the skin.
+        let jump = if self.jump_margin.is_finite() {
+            self.jump_margin
+        } else {
+            0.0
+        };
+        let step = 2.0 * last_move + jump;
+        let too_narrow = step > 0.5 * self.skin;
+        let too_wide = step < self.skin / 16.0 && self.skin > self.base_skin;
+        if !(too_narrow || too_wide) {
+            return false;
+        }
+        let before = self.skin;
+        self.set_skin(4.0 * step);
+        self.skin != before
     }
 
     /// Makes the next gather rebuild the grid, the ghosts and the lists (for a state changed
@@ -410,14 +474,18 @@ mod tests {
     use super::*;
 
     /// A grid over a 1 × 0.5 m tank with a jittered lattice of `n_x` × `n_z` particles,
-    /// sorted by cell as the neighbour-grid system sorts them, and a row of ghosts below.
-    fn cloud(n_x: usize, n_z: usize) -> (NeighbourGrid, Vec<Vec2>, Vec<Vec2>) {
+    /// sorted by cell as the neighbour-grid system sorts them, and a row of ghosts below;
+    /// with the skin `skin` if given.
+    fn cloud(n_x: usize, n_z: usize, skin: Option<Real>) -> (NeighbourGrid, Vec<Vec2>, Vec<Vec2>) {
         let tank = Tank {
             length: 1.0,
             height: 0.5,
         };
         let dx = 1.0 / n_x as Real;
         let mut grid = NeighbourGrid::new(&tank, 3.0 * 1.33 * dx);
+        if let Some(skin) = skin {
+            grid.set_skin(skin);
+        }
         let mut seed = 12345u64;
         let mut jitter = || {
             seed = seed
@@ -493,7 +561,7 @@ mod tests {
 
     #[test]
     fn symmetric_pairs_give_every_particle_the_sums_of_its_own_neighbours() {
-        let (grid, pos, ghosts) = cloud(60, 20);
+        let (grid, pos, ghosts) = cloud(60, 20, None);
         let sums = pair_sums(&grid, &pos, &ghosts);
         let store = crate::particles::ParticleStore::with_len(pos.len());
         let mut ghost_store = crate::particles::ParticleStore::with_len(ghosts.len());
@@ -530,8 +598,59 @@ mod tests {
     }
 
     #[test]
+    fn the_skin_widens_for_a_fast_step_and_narrows_back_when_calm() {
+        let (mut grid, pos, _) = cloud(60, 20, None);
+        grid.mark_rebuilt(&pos);
+        let (base, support, margin) = (grid.skin, grid.support, grid.jump_margin);
+        assert!(!grid.needs_rebuild(0.0, 0.0));
+        // Predicted move 2 × 0.1 + 0.125 = 0.325 skins: lists last; nothing changes.
+        assert!(!grid.fit_skin(0.1 * base));
+        assert_eq!(grid.skin, base);
+        // 2 × 0.3 + 0.125 = 0.725 skins: not even one step; four times the move.
+        let fast = 0.3 * base;
+        assert!(grid.fit_skin(fast));
+        let wide = 4.0 * (2.0 * fast + margin);
+        assert!((grid.skin - wide).abs() < 1e-15 * wide);
+        assert_eq!(grid.cell_size, support + grid.skin);
+        assert_eq!(grid.nx, (1.0 / grid.cell_size).ceil() as usize + 2);
+        assert_eq!(grid.fluid_start.len(), grid.nx * grid.nz + 1);
+        assert!(grid.needs_rebuild(0.0, 0.0), "new cells need a rebuild");
+        assert!(!grid.fit_skin(fast), "the wide skin holds the same move");
+        // Never wider than the support.
+        grid.fit_skin(10.0 * support);
+        assert_eq!(grid.skin, support);
+        // Calm again: back to the starting skin.
+        assert!(grid.fit_skin(0.0));
+        assert_eq!(grid.skin, base);
+    }
+
+    #[test]
+    fn a_widened_grid_gives_every_particle_the_same_neighbours() {
+        let (narrow, pos, ghosts) = cloud(60, 20, None);
+        let (wide, wide_pos, wide_ghosts) = cloud(60, 20, Some(3.0 * narrow.skin));
+        assert!(wide.cell_size > 1.15 * narrow.cell_size);
+        assert!(wide.listed_pairs() > narrow.listed_pairs());
+        // The two sorts put the particles in different slots: match them by position.
+        let key = |p: Vec2| (p.x.to_bits(), p.y.to_bits());
+        let by_position: std::collections::HashMap<_, _> = pos
+            .iter()
+            .zip(pair_sums(&narrow, &pos, &ghosts))
+            .map(|(&p, s)| (key(p), s))
+            .collect();
+        for (&p, s) in wide_pos
+            .iter()
+            .zip(pair_sums(&wide, &wide_pos, &wide_ghosts))
+        {
+            let n = by_position[&key(p)];
+            assert_eq!(s.count, n.count, "at {p}");
+            assert!((s.odd - n.odd).length() < 1e-14, "at {p}: {s:?} {n:?}");
+            assert!((s.even - n.even).abs() < 1e-14, "at {p}: {s:?} {n:?}");
+        }
+    }
+
+    #[test]
     fn symmetric_pairs_sum_in_the_same_order_on_any_thread_count() {
-        let (grid, pos, ghosts) = cloud(60, 20);
+        let (grid, pos, ghosts) = cloud(60, 20, None);
         let on = |threads| {
             rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
