@@ -51,6 +51,11 @@ fn check(name: &str) {
         "{name}: no figure: {:?}",
         result.notes
     );
+    let data = std::fs::read_to_string(dir.join(format!("{name}.csv"))).unwrap_or_default();
+    assert!(
+        data.starts_with("panel,series,x,y\n") && data.lines().count() > 10,
+        "{name}: the figure's data CSV is missing or empty"
+    );
     let known = baseline().remove(name).unwrap_or_default();
     for m in &result.metrics {
         if m.passed() {

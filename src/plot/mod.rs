@@ -111,6 +111,23 @@ impl Figure {
             panels: vec![panel],
         }
     }
+
+    /// The figure's data as CSV, one row per point: `panel,series,x,y` (the panel's
+    /// title and the series' label quoted), so that every curve of the PNG can be read back
+    /// and replotted, or compared, without the run.
+    pub fn csv(&self) -> String {
+        let quote = |s: &str| format!("\"{}\"", s.replace('"', "\"\""));
+        let mut out = String::from("panel,series,x,y\n");
+        for panel in &self.panels {
+            for series in &panel.series {
+                let (p, l) = (quote(&panel.title), quote(&series.label));
+                for (x, y) in &series.points {
+                    out.push_str(&format!("{p},{l},{x},{y}\n"));
+                }
+            }
+        }
+        out
+    }
 }
 
 const WIDTH: u32 = 1100;
@@ -301,5 +318,10 @@ mod tests {
         assert_eq!(&bytes[1..4], b"PNG");
         assert!(bytes.len() > 10_000, "{} bytes", bytes.len());
         std::fs::remove_dir_all(&dir).unwrap();
+        let csv = figure.csv();
+        let rows: Vec<&str> = csv.lines().collect();
+        assert_eq!(rows[0], "panel,series,x,y");
+        assert_eq!(rows.len(), 1 + 100 + 3);
+        assert_eq!(rows[101], "\"log-log\",\"runs\",1,0.1");
     }
 }

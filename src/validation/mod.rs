@@ -132,7 +132,7 @@ impl Metric {
 pub struct CaseRun {
     /// The metrics.
     pub metrics: Vec<Metric>,
-    /// The figure, saved as `<case>.png`.
+    /// The figure, saved as `<case>.png`, its data as `<case>.csv`.
     pub figure: Option<Figure>,
     /// Observations for the report (the resolution used, what a miss is caused by, ...).
     pub notes: Vec<String>,
@@ -187,13 +187,17 @@ impl CaseResult {
     }
 }
 
-/// Runs one case and saves its figure under `out_dir`.
+/// Runs one case and saves its figure and the figure's data under `out_dir`.
 pub fn run_case(case: &Case, level: Level, out_dir: &Path) -> CaseResult {
     let start = Instant::now();
     let run = (case.run)(level);
     let wall_s = start.elapsed().as_secs_f64();
     let mut notes = run.notes;
     let plot = run.figure.as_ref().and_then(|figure| {
+        let data = out_dir.join(format!("{}.csv", case.name));
+        if let Err(e) = std::fs::write(&data, figure.csv()) {
+            notes.push(format!("the figure's data could not be written: {e}"));
+        }
         let file = format!("{}.png", case.name);
         match crate::plot::render(figure, &out_dir.join(&file)) {
             Ok(()) => Some(file),
