@@ -215,7 +215,6 @@ mod tests {
 
     #[test]
     fn conflicting_columns_never_run_at_once() {
-        use std::sync::atomic::AtomicBool;
         let nx = 40;
         let busy: Vec<AtomicBool> = (0..nx).map(|_| AtomicBool::new(false)).collect();
         let pool = rayon::ThreadPoolBuilder::new()
