@@ -1,6 +1,7 @@
 //! `slosh-ecs export RUN.mcap --topic /probes/left --csv [--output FILE]`: one JSON topic
 //! (a probe, `/stats`) as CSV, one row per message, for spreadsheets and Python.
 
+use crate::output::csv;
 use std::io::Write;
 use std::path::Path;
 
@@ -45,21 +46,24 @@ pub fn export(path: &Path, topic: &str, output: Option<&Path>) -> i32 {
             continue;
         };
         let keys = header.get_or_insert_with(|| obj.keys().cloned().collect());
-        let cells: Vec<String> = keys
-            .iter()
-            .map(|k| obj.get(k).map_or_else(String::new, |v| v.to_string()))
-            .collect();
-        rows.push_str(&format!(
-            "{},{}\n",
-            m.log_time as f64 * 1e-9,
-            cells.join(",")
-        ));
+        let time = (m.log_time as f64 * 1e-9).to_string();
+        let cells = keys.iter().map(|k| match obj.get(k) {
+            None => String::new(),
+            Some(serde_json::Value::String(s)) => s.clone(),
+            Some(v) => v.to_string(),
+        });
+        csv::push_record(&mut rows, std::iter::once(time).chain(cells));
     }
     let Some(keys) = header else {
         eprintln!("error: {}: no messages on topic `{topic}`", path.display());
         return 2;
     };
-    let text = format!("log_time,{}\n{rows}", keys.join(","));
+    let mut text = String::new();
+    csv::push_record(
+        &mut text,
+        std::iter::once("log_time").chain(keys.iter().map(String::as_str)),
+    );
+    text.push_str(&rows);
     let written = match output {
         Some(p) => std::fs::write(p, text),
         None => std::io::stdout().write_all(text.as_bytes()),

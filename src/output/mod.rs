@@ -1,8 +1,9 @@
-//! Output: run statistics and the MCAP file.
+//! Output: run statistics, the MCAP file, and CSV tables.
 //!
 //! Output happens at a fixed rate in simulated time (the scene's `output.rate`), independent
 //! of Δt: after the first step that reaches each output time, and once at t = 0.
 
+pub mod csv;
 mod mcap_file;
 mod stats;
 

@@ -5,6 +5,7 @@
 //! Logarithmic axes are drawn by plotting log₁₀ of the values and labelling the ticks with
 //! the values themselves.
 
+use crate::output::csv;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 use std::path::Path;
@@ -112,17 +113,16 @@ impl Figure {
         }
     }
 
-    /// The figure's data as CSV, one row per point: `panel,series,x,y` (the panel's
-    /// title and the series' label quoted), so that every curve of the PNG can be read back
-    /// and replotted, or compared, without the run.
+    /// The figure's data as CSV, one row per point: `panel,series,x,y`, so that every curve
+    /// of the PNG can be read back and replotted, or compared, without the run.
     pub fn csv(&self) -> String {
-        let quote = |s: &str| format!("\"{}\"", s.replace('"', "\"\""));
-        let mut out = String::from("panel,series,x,y\n");
+        let mut out = String::new();
+        csv::push_record(&mut out, ["panel", "series", "x", "y"]);
         for panel in &self.panels {
             for series in &panel.series {
-                let (p, l) = (quote(&panel.title), quote(&series.label));
                 for (x, y) in &series.points {
-                    out.push_str(&format!("{p},{l},{x},{y}\n"));
+                    let (x, y) = (x.to_string(), y.to_string());
+                    csv::push_record(&mut out, [&panel.title, &series.label, &x, &y]);
                 }
             }
         }

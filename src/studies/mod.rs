@@ -5,16 +5,3 @@
 
 pub mod speed_accuracy;
 pub mod stability;
-
-use std::io::Write;
-use std::path::Path;
-
-/// Writes a CSV: a header row, then rows (fields are written as given; none holds a comma).
-pub(crate) fn write_csv(path: &Path, header: &[&str], rows: &[Vec<String>]) -> std::io::Result<()> {
-    let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(f, "{}", header.join(","))?;
-    for r in rows {
-        writeln!(f, "{}", r.join(","))?;
-    }
-    f.flush()
-}

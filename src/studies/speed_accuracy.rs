@@ -180,7 +180,7 @@ pub fn run(level: Level, dir: &Path) -> std::io::Result<Vec<Point>> {
             ]
         })
         .collect();
-    super::write_csv(
+    crate::output::csv::write(
         &dir.join("speed_accuracy.csv"),
         &[
             "variant",

@@ -395,7 +395,7 @@ pub fn run(level: Level, dir: &Path) -> std::io::Result<StabilityStudy> {
         .iter()
         .map(|o| {
             vec![
-                o.label.replace(',', ";"),
+                o.label.clone(),
                 o.mode.clone(),
                 o.failed_at.map_or(String::new(), |t| format!("{t:.3}")),
                 format!("{}", o.end),
@@ -417,7 +417,7 @@ pub fn run(level: Level, dir: &Path) -> std::io::Result<StabilityStudy> {
             ]
         })
         .collect();
-    super::write_csv(
+    crate::output::csv::write(
         &dir.join("stability.csv"),
         &[
             "variant",
@@ -436,7 +436,7 @@ pub fn run(level: Level, dir: &Path) -> std::io::Result<StabilityStudy> {
             let t = &o.trace;
             (0..t.t.len()).map(move |k| {
                 vec![
-                    o.label.replace(',', ";"),
+                    o.label.clone(),
                     format!("{:.4}", t.t[k]),
                     format!("{:.5}", t.volume_drift[k]),
                     format!("{:.6}", t.density_deviation[k]),
@@ -447,7 +447,7 @@ pub fn run(level: Level, dir: &Path) -> std::io::Result<StabilityStudy> {
             })
         })
         .collect();
-    super::write_csv(
+    crate::output::csv::write(
         &dir.join("stability_traces.csv"),
         &[
             "variant",
