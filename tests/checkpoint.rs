@@ -158,6 +158,48 @@ fn command_line_checkpoint_resume_and_bad_checkpoints() {
     let (code, err) = run(&rest, &["--resume", bad.to_str().unwrap()]);
     assert_eq!(code, 2);
     assert!(err.contains("truncated"), "{err}");
+    let (code, err) = run(&rest, &["--checkpoint-every", "0"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--checkpoint-every 0"), "{err}");
+    let (code, err) = run(&rest, &["--live", "nowhere"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--live nowhere: expected HOST:PORT"), "{err}");
+    // None of the refused commands touched the resumed run's file.
+    assert_eq!(last_stats(&full), last_stats(&rest));
+
+    // Without --out, a resumed run writes beside the run it continues, not over it.
+    let scene = dir.join("tank.ron");
+    std::fs::copy(common::root().join("scenes/case1.ron"), &scene).unwrap();
+    let in_dir = |extra: &[&str]| {
+        let mut a = vec![scene.to_str().unwrap()];
+        a.extend_from_slice(&sets);
+        a.extend_from_slice(extra);
+        let out = std::process::Command::new(common::binary())
+            .args(&a)
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        (
+            out.status.code(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let (code, err) = in_dir(&["--duration", "0.2", "--checkpoint-every", "0.1"]);
+    assert_eq!(code, Some(0), "{err}");
+    let first = dir.join("out/tank.mcap");
+    let before = std::fs::read(&first).unwrap();
+    let ckpt = dir.join("out/tank.ckpt");
+    let (code, err) = in_dir(&["--duration", "0.4", "--resume", ckpt.to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(
+        std::fs::read(&first).unwrap(),
+        before,
+        "the first run's file changed"
+    );
+    assert_eq!(
+        last_stats(&dir.join("out/tank.from-0.2s.mcap")),
+        last_stats(&full)
+    );
 }
 
 #[test]

@@ -17,7 +17,9 @@ pub struct RunArgs {
     /// The scene file (RON), e.g. scenes/case1.ron.
     #[arg(required = true)]
     pub scene: Option<PathBuf>,
-    /// Output MCAP file [default: out/STEM.mcap, STEM the scene file's name without extension].
+    /// Output MCAP file [default: out/STEM.mcap, STEM the scene file's name without
+    /// extension; with --resume, out/STEM.from-Ts.mcap, T the checkpoint's time, so that the
+    /// file of the run it continues stays as it was].
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Simulated duration in seconds; overrides the scene's end_time.
@@ -43,7 +45,8 @@ pub struct RunArgs {
     /// same channels as the file [default address: 127.0.0.1:8765].
     #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8765")]
     pub live: Option<String>,
-    /// Continue from a checkpoint written by a run of the same scene and overrides.
+    /// Continue from a checkpoint written by a run of the same scene and overrides (into
+    /// a new output file: see --out).
     #[arg(long, value_name = "CHECKPOINT")]
     pub resume: Option<PathBuf>,
 }
@@ -103,11 +106,40 @@ fn run_in_pool(args: &RunArgs, threads: usize) -> i32 {
             return 2;
         }
     };
+    // Every argument is checked, and the checkpoint read, before the output file is
+    // created: a rejected command leaves an earlier run's file as it was.
+    if let Some(every) = args.checkpoint_every
+        && !(every.is_finite() && every > 0.0)
+    {
+        eprintln!("error: --checkpoint-every {every}: must be positive");
+        return 2;
+    }
+    let resume = match &args.resume {
+        Some(ckpt_path) => match Checkpoint::read(ckpt_path).and_then(|c| {
+            if c.scene_text == text {
+                Ok(c)
+            } else {
+                Err("written for a different scene or different --set overrides".into())
+            }
+        }) {
+            Ok(c) => Some((ckpt_path, c)),
+            Err(e) => {
+                eprintln!("error: {}: {e}", ckpt_path.display());
+                return 2;
+            }
+        },
+        None => None,
+    };
     let out_path = args.out.clone().unwrap_or_else(|| {
         let stem = scene_path
             .file_stem()
             .map_or_else(|| "run".into(), |s| s.to_string_lossy().into_owned());
-        PathBuf::from("out").join(format!("{stem}.mcap"))
+        // A resumed run must not overwrite the file of the run it continues.
+        let name = match &resume {
+            Some((_, c)) => format!("{stem}.from-{}s.mcap", (c.time * 1e6).round() / 1e6),
+            None => format!("{stem}.mcap"),
+        };
+        PathBuf::from("out").join(name)
     });
     let mut sim = Simulation::from_scene(&scene);
     let metadata = run_metadata(&scene_path, &text, &scene, &sim, threads);
@@ -119,30 +151,15 @@ fn run_in_pool(args: &RunArgs, threads: usize) -> i32 {
             sim.add_plugin(plugin);
         }
         Err(e) => {
-            eprintln!(
-                "error: {}: cannot create the output file: {e}",
-                out_path.display()
-            );
+            eprintln!("error: {e}");
             return 2;
         }
     }
-    if let Some(every) = args.checkpoint_every
-        && !(every.is_finite() && every > 0.0)
+    if let Some((ckpt_path, checkpoint)) = &resume
+        && let Err(e) = checkpoint.restore(&mut sim)
     {
-        eprintln!("error: --checkpoint-every {every}: must be positive");
+        eprintln!("error: {}: {e}", ckpt_path.display());
         return 2;
-    }
-    if let Some(ckpt_path) = &args.resume {
-        let restored = Checkpoint::read(ckpt_path).and_then(|c| {
-            if c.scene_text != text {
-                return Err("written for a different scene or different --set overrides".into());
-            }
-            c.restore(&mut sim)
-        });
-        if let Err(e) = restored {
-            eprintln!("error: {}: {e}", ckpt_path.display());
-            return 2;
-        }
     }
     let ckpt_path = out_path.with_extension("ckpt");
     let mut next_checkpoint = args

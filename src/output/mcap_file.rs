@@ -149,22 +149,32 @@ pub struct McapOutput {
 }
 
 impl McapOutput {
+    /// Starts the live server on `live`, then creates the file. Each error names what
+    /// failed (`--live ADDR: ...`, `PATH: cannot create the output file: ...`); the server
+    /// comes first, so that a bad address or a busy port leaves an existing file as it was.
     fn create(path: &Path, metadata: RunMetadata, live: Option<&str>) -> std::io::Result<Self> {
+        let context = Context::new();
+        let live = live.map(|addr| start_live(&context, addr)).transpose()?;
+        let named = |e: std::io::Error| {
+            std::io::Error::new(
+                e.kind(),
+                format!("{}: cannot create the output file: {e}", path.display()),
+            )
+        };
         if let Some(dir) = path.parent()
             && !dir.as_os_str().is_empty()
         {
-            std::fs::create_dir_all(dir)?;
+            std::fs::create_dir_all(dir).map_err(named)?;
         }
-        let file = BufWriter::new(File::create(path)?);
-        let context = Context::new();
+        let file = BufWriter::new(File::create(path).map_err(named)?);
         let options = McapWriteOptions::new().compression(Some(foxglove::McapCompression::Zstd));
         let handle = McapWriter::with_options(options)
             .context(&context)
             .create(file)
-            .map_err(std::io::Error::other)?;
+            .map_err(|e| named(std::io::Error::other(e)))?;
         handle
             .write_metadata("run", metadata)
-            .map_err(std::io::Error::other)?;
+            .map_err(|e| named(std::io::Error::other(e)))?;
         let particles = ChannelBuilder::new("/particles")
             .context(&context)
             .build::<PointCloud>();
@@ -175,27 +185,6 @@ impl McapOutput {
             .context(&context)
             .build::<SceneUpdate>();
         let stats = json_channel(&context, "/stats", "slosh.RunStats", STATS_SCHEMA)?;
-        let live = match live {
-            Some(addr) => {
-                let (host, port) = addr
-                    .rsplit_once(':')
-                    .and_then(|(h, p)| Some((h, p.parse::<u16>().ok()?)))
-                    .ok_or_else(|| {
-                        std::io::Error::new(
-                            std::io::ErrorKind::InvalidInput,
-                            format!("--live {addr}: expected HOST:PORT"),
-                        )
-                    })?;
-                let server = context
-                    .websocket_server()
-                    .name("slosh-ecs")
-                    .bind(host, port)
-                    .start_blocking()
-                    .map_err(std::io::Error::other)?;
-                Some(server)
-            }
-            None => None,
-        };
         Ok(Self {
             path: path.to_path_buf(),
             handle: Some(handle),
@@ -222,6 +211,26 @@ impl McapOutput {
             None => Ok(()),
         }
     }
+}
+
+/// The Foxglove WebSocket server of `--live ADDR` (`host:port`), on the run's channels.
+fn start_live(context: &Arc<Context>, addr: &str) -> std::io::Result<WebSocketServerHandle> {
+    let invalid = |why: String| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!("--live {addr}: {why}"),
+        )
+    };
+    let (host, port) = addr
+        .rsplit_once(':')
+        .and_then(|(h, p)| Some((h, p.parse::<u16>().ok()?)))
+        .ok_or_else(|| invalid("expected HOST:PORT".into()))?;
+    context
+        .websocket_server()
+        .name("slosh-ecs")
+        .bind(host, port)
+        .start_blocking()
+        .map_err(|e| invalid(e.to_string()))
 }
 
 fn json_channel(
