@@ -29,8 +29,12 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// The count is process-wide: the tests take turns.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 #[test]
 fn steady_steps_do_not_allocate() {
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     // The full paper scheme (all corrections, probe) at a coarse spacing.
     // Run inside the pool, as the command line does: parallel loops started from a worker
     // thread use its own deque; started from outside, rayon's global injector allocates a
@@ -51,4 +55,41 @@ fn steady_steps_do_not_allocate() {
         ALLOCATIONS.load(Ordering::Relaxed) - before
     });
     assert_eq!(during, 0, "{during} allocations in 200 steady steps");
+}
+
+#[test]
+fn widening_and_narrowing_the_skin_does_not_allocate() {
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    // The skin widens at violent events and narrows back after (`NeighbourGrid::fit_skin`):
+    // the cells, their ranges and the column schedule are laid out again each time, in the
+    // capacity of the starting (narrowest, most columns) layout.
+    let scene = common::scene(
+        "case1.ron",
+        &["fluid.spacing=0.03", "scheme.time_step=4e-4"],
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let during = pool.install(|| {
+        let mut sim = Simulation::from_scene(&scene);
+        sim.run_steps(50).unwrap();
+        let widen = |sim: &mut Simulation| {
+            let mut grid = sim.world.resource_mut::<NeighbourGrid>();
+            let wide = 3.0 * grid.skin;
+            grid.set_skin(wide);
+            assert!(grid.nx > 0 && grid.skin == wide);
+        };
+        // Once for the buffers to grow, then counted: the calm flow narrows the skin back
+        // at the next step.
+        widen(&mut sim);
+        sim.run_steps(20).unwrap();
+        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        for _ in 0..3 {
+            widen(&mut sim);
+            sim.run_steps(20).unwrap();
+        }
+        ALLOCATIONS.load(Ordering::Relaxed) - before
+    });
+    assert_eq!(during, 0, "{during} allocations over three skin changes");
 }

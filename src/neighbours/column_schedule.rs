@@ -40,17 +40,27 @@ pub(super) struct ColumnSchedule {
 impl ColumnSchedule {
     /// The schedule for `nx` columns.
     pub(super) fn new(nx: usize) -> Self {
-        let waits_for = (0..nx)
-            .map(|c| conflicts(c, nx).filter(|&d| d % 3 < c % 3).count() as u32)
-            .collect();
-        Self {
-            waits_for,
-            remaining: (0..nx).map(|_| AtomicU32::new(0)).collect(),
-            ready: (0..nx).map(|_| AtomicU32::new(EMPTY)).collect(),
+        let mut schedule = Self {
+            waits_for: Vec::new(),
+            remaining: Vec::new(),
+            ready: Vec::new(),
             filled: AtomicUsize::new(0),
             claimed: AtomicUsize::new(0),
             abandoned: AtomicBool::new(false),
-        }
+        };
+        schedule.resize(nx);
+        schedule
+    }
+
+    /// Makes this the schedule for `nx` columns, in the capacity it has where that holds
+    /// them (a widened skin has fewer columns: changing the skin back and forth allocates
+    /// nothing).
+    pub(super) fn resize(&mut self, nx: usize) {
+        self.waits_for.clear();
+        self.waits_for
+            .extend((0..nx).map(|c| conflicts(c, nx).filter(|&d| d % 3 < c % 3).count() as u32));
+        self.remaining.resize_with(nx, || AtomicU32::new(0));
+        self.ready.resize_with(nx, || AtomicU32::new(EMPTY));
     }
 
     /// Runs `column(c)` once for every column, each after its earlier-round conflicts, on

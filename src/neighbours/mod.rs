@@ -152,10 +152,10 @@ impl NeighbourGrid {
         let cells = self.nx * self.nz + 1;
         self.fluid_start.resize(cells, 0);
         self.ghost_start.resize(cells, 0);
-        *self
-            .columns
+        self.columns
             .get_mut()
-            .unwrap_or_else(PoisonError::into_inner) = ColumnSchedule::new(self.nx);
+            .unwrap_or_else(PoisonError::into_inner)
+            .resize(self.nx);
         self.stale = true;
     }
 
