@@ -67,6 +67,12 @@ fn a_run_writes_a_readable_mcap_with_the_contract_topics() {
     assert_eq!(code, 0);
     assert_eq!(csv.lines().count(), 4, "{csv}");
     assert!(csv.lines().next().unwrap().contains("elevation"));
+    // A file cut short is reported, not passed off as complete.
+    let cut = dir.join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() * 2 / 3]).unwrap();
+    let (code, _, stderr) = run(&["export", cut.to_str().unwrap(), "--topic", "/stats"]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("damaged"), "{stderr}");
 }
 
 #[test]
@@ -150,6 +156,22 @@ fn bad_overrides_exit_2() {
             "must be positive",
             "fluid.spacing",
         ],
+    );
+    assert_bad(
+        &["scenes/case1.ron", "--set", "fluid.spacing=1e-6"],
+        &[
+            "--set fluid.spacing=1e-6",
+            "particles in the tank",
+            "fluid.spacing",
+        ],
+    );
+    assert_bad(
+        &["scenes/case1.ron", "--set", "scheme.smoothing_ratio=1e-5"],
+        &["neighbour cells", "scheme.smoothing_ratio"],
+    );
+    assert_bad(
+        &["bench", "scenes/case1.ron", "--scale", "1e4"],
+        &["--scale 10000", "particles in the tank", "fluid.spacing"],
     );
     assert_bad(&["scenes/case1.ron", "--set", "nonsense"], &["PATH=VALUE"]);
     assert_bad(

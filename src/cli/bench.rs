@@ -67,6 +67,16 @@ pub fn bench(args: &BenchArgs) -> i32 {
     };
     scene.fluid.spacing /= args.scale;
     scene.scheme.time_step /= args.scale;
+    if let Some(e) = crate::scene::check(&scene)
+        .into_iter()
+        .find(|f| f.is_error())
+    {
+        eprintln!(
+            "error: --scale {}: {} (field `{}`)",
+            args.scale, e.message, e.field
+        );
+        return 2;
+    }
     pool.install(|| {
         let mut sim = Simulation::from_scene(&scene);
         if let Err(d) = sim.run_steps(args.warmup) {

@@ -23,8 +23,17 @@ pub fn export(path: &Path, topic: &str, output: Option<&Path>) -> i32 {
     };
     let mut header: Option<Vec<String>> = None;
     let mut rows = String::new();
+    // A file cut short (a killed run) is read up to the damage: what precedes it is
+    // exported, and the damage reported.
+    let mut damage = None;
     for message in stream {
-        let Ok(m) = message else { break };
+        let m = match message {
+            Ok(m) => m,
+            Err(e) => {
+                damage = Some(e);
+                break;
+            }
+        };
         if m.channel.topic != topic {
             continue;
         }
@@ -55,8 +64,19 @@ pub fn export(path: &Path, topic: &str, output: Option<&Path>) -> i32 {
         csv::push_record(&mut rows, std::iter::once(time).chain(cells));
     }
     let Some(keys) = header else {
-        eprintln!("error: {}: no messages on topic `{topic}`", path.display());
-        return 2;
+        return match damage {
+            Some(e) => {
+                eprintln!(
+                    "error: {}: damaged before any message on topic `{topic}` ({e})",
+                    path.display()
+                );
+                1
+            }
+            None => {
+                eprintln!("error: {}: no messages on topic `{topic}`", path.display());
+                2
+            }
+        };
     };
     let mut text = String::new();
     csv::push_record(
@@ -72,5 +92,14 @@ pub fn export(path: &Path, topic: &str, output: Option<&Path>) -> i32 {
         eprintln!("error: writing the CSV: {e}");
         return 1;
     }
-    0
+    match damage {
+        Some(e) => {
+            eprintln!(
+                "error: {}: damaged after the exported messages ({e}); the CSV holds what precedes it",
+                path.display()
+            );
+            1
+        }
+        None => 0,
+    }
 }

@@ -59,6 +59,10 @@ impl fmt::Display for Finding {
     }
 }
 
+/// The most particles, or neighbour cells, a scene may need: 10⁸ (ids are 32-bit, and
+/// 10⁸ particles need about 80 GB).
+pub const MAX_ITEMS: Real = 1e8;
+
 /// Neighbour counts on a flat-surfaced square lattice with support `ratio`·3 spacings:
 /// (particles in the top row, particles in the interior), self excluded.
 pub fn lattice_neighbour_counts(smoothing_ratio: Real) -> (u32, u32) {
@@ -157,6 +161,33 @@ pub fn check(scene: &Scene) -> Vec<Finding> {
             "scheme.smoothing_ratio",
             format!("h/Δx must be in (0, 4], got {}", s.smoothing_ratio),
         );
+    }
+    if positive(dx) && positive(l) && positive(hgt) {
+        // Sizes the engine could not hold, refused here rather than by running out of
+        // memory: the tank full of particles bounds the fluid, and the neighbour grid has
+        // one cell per support + skin (0.1 of it) over the tank and one around it.
+        let particles = l * hgt / (dx * dx);
+        if particles > MAX_ITEMS {
+            error(
+                "fluid.spacing",
+                format!(
+                    "Δx = {dx} m would give up to {particles:.2e} particles in the tank; at most \
+                     {MAX_ITEMS:.0e} (about 800 bytes each)"
+                ),
+            );
+        } else if positive(s.smoothing_ratio) {
+            let cell = 1.1 * QuinticKernel::SUPPORT_RATIO * s.smoothing_ratio * dx;
+            let cells = (l / cell + 2.0) * (hgt / cell + 2.0);
+            if cells > MAX_ITEMS {
+                error(
+                    "scheme.smoothing_ratio",
+                    format!(
+                        "h/Δx = {} makes {cells:.2e} neighbour cells; at most {MAX_ITEMS:.0e}",
+                        s.smoothing_ratio
+                    ),
+                );
+            }
+        }
     }
     if !positive(s.sound_speed) {
         error(
