@@ -6,8 +6,8 @@
 //!
 //! `cargo bench --bench step`
 
-use bevy_ecs::system::RunSystemOnce;
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, Criterion, criterion_group, criterion_main};
 use slosh_ecs::prelude::*;
 use slosh_ecs::systems::{
     apd, continuity_momentum, free_slip_walls, free_surface, neighbour_grid, vxsph,
@@ -21,53 +21,81 @@ fn case1() -> Simulation {
     sim
 }
 
+/// Registers `system` once in `w` (its `Local` scratch then persists between runs, as in
+/// the schedule; `run_system_once` would rebuild it, and so allocate, every iteration) and
+/// benchmarks running it, after `before` (a request the system answers).
+fn bench_system<M>(
+    g: &mut BenchmarkGroup<'_, WallTime>,
+    w: &mut World,
+    name: &str,
+    system: impl IntoSystem<(), (), M> + 'static,
+    before: fn(&mut World),
+) {
+    let id = w.register_system(system);
+    g.bench_function(name, |b| {
+        b.iter(|| {
+            before(w);
+            w.run_system(id).unwrap()
+        })
+    });
+}
+
 fn parts(c: &mut Criterion) {
-    {
-        let mut sim = case1();
-        let w = &mut sim.world;
-        let mut g = c.benchmark_group("case1");
-        g.sample_size(30);
-        g.bench_function("neighbour grid: gather (lists kept)", |b| {
-            b.iter(|| w.run_system_once(neighbour_grid::sort_into_cells).unwrap())
-        });
-        g.bench_function("neighbour grid: gather + sort (rebuild)", |b| {
-            b.iter(|| {
-                w.resource_mut::<NeighbourGrid>().request_rebuild();
-                w.run_system_once(neighbour_grid::sort_into_cells).unwrap()
-            })
-        });
-        // The grid is now marked rebuilt: the ghost and list systems below do their work.
-        g.bench_function("ghosts: build + bin", |b| {
-            b.iter(|| w.run_system_once(free_slip_walls::build_ghosts).unwrap())
-        });
-        g.bench_function("neighbour lists", |b| {
-            b.iter(|| {
-                w.run_system_once(neighbour_grid::build_neighbour_lists)
-                    .unwrap()
-            })
-        });
-        g.bench_function("continuity + momentum pair loop", |b| {
-            b.iter(|| {
-                w.run_system_once(continuity_momentum::continuity_momentum)
-                    .unwrap()
-            })
-        });
-        g.bench_function("free-surface detection", |b| {
-            b.iter(|| {
-                w.run_system_once(free_surface::detect_free_surface)
-                    .unwrap()
-            })
-        });
-        g.bench_function("APD", |b| b.iter(|| w.run_system_once(apd::apd).unwrap()));
-        g.bench_function("VXSPH", |b| {
-            b.iter(|| w.run_system_once(vxsph::vxsph).unwrap())
-        });
-        g.finish();
-        let mut g = c.benchmark_group("case1 step");
-        g.sample_size(20);
-        g.bench_function("one full step", |b| b.iter(|| sim.step().unwrap()));
-        g.finish();
-    }
+    let mut sim = case1();
+    let w = &mut sim.world;
+    let mut g = c.benchmark_group("case1");
+    g.sample_size(30);
+    let nothing: fn(&mut World) = |_| {};
+    bench_system(
+        &mut g,
+        w,
+        "neighbour grid: gather (lists kept)",
+        neighbour_grid::sort_into_cells,
+        nothing,
+    );
+    bench_system(
+        &mut g,
+        w,
+        "neighbour grid: gather + sort (rebuild)",
+        neighbour_grid::sort_into_cells,
+        |w| w.resource_mut::<NeighbourGrid>().request_rebuild(),
+    );
+    // The grid is now marked rebuilt: the ghost and list systems below do their work.
+    bench_system(
+        &mut g,
+        w,
+        "ghosts: build + bin",
+        free_slip_walls::build_ghosts,
+        nothing,
+    );
+    bench_system(
+        &mut g,
+        w,
+        "neighbour lists",
+        neighbour_grid::build_neighbour_lists,
+        nothing,
+    );
+    bench_system(
+        &mut g,
+        w,
+        "continuity + momentum pair loop",
+        continuity_momentum::continuity_momentum,
+        nothing,
+    );
+    bench_system(
+        &mut g,
+        w,
+        "free-surface detection",
+        free_surface::detect_free_surface,
+        nothing,
+    );
+    bench_system(&mut g, w, "APD", apd::apd, nothing);
+    bench_system(&mut g, w, "VXSPH", vxsph::vxsph, nothing);
+    g.finish();
+    let mut g = c.benchmark_group("case1 step");
+    g.sample_size(20);
+    g.bench_function("one full step", |b| b.iter(|| sim.step().unwrap()));
+    g.finish();
 }
 
 criterion_group!(benches, parts);
