@@ -8,7 +8,7 @@
 //! position when the grid was last rebuilt and at the last gather. From those, [`Checkpoint::restore`]
 //! rebuilds the cell order, the ghost set and the neighbour lists exactly as the
 //! uninterrupted run holds them (they are kept over several steps, and the order of every
-//! pair sum follows them). The pressures come from the equation of state. The scene text
+//! pair sum follows them). The scene text
 //! (after `--set`) is stored too: a checkpoint only resumes the scene it was written for.
 //!
 //! Layout, little-endian: `SLOSHCKP`, format version (u32), payload length (u64), CRC-32 of

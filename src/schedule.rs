@@ -11,7 +11,7 @@
 //! | `Predict`            | predictor half step                                          |
 //! | `CorrectorEvaluation`| run the [`Evaluation`] schedule at tⁿ + Δt/2                 |
 //! | `Correct`            | corrector: the state at tⁿ⁺¹                                  |
-//! | `Boundary`           | mirror the ghosts onto the new state                         |
+//! | `Boundary`           | reflect wall crossers; mirror the ghosts onto the new state  |
 //! | `FreeSurface`        | free-surface detection (phase for the next step)             |
 //! | `DensityCorrection`  | periodic density re-initialisation                           |
 //! | `VelocitySmoothing`  | VXSPH in the free-surface layer                              |
@@ -85,7 +85,7 @@ pub enum StepSet {
     CorrectorEvaluation,
     /// Corrector.
     Correct,
-    /// Ghosts onto the new state.
+    /// Particles that crossed a wall reflected back; ghosts onto the new state.
     Boundary,
     /// Free-surface detection.
     FreeSurface,

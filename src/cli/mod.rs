@@ -1,5 +1,7 @@
-//! The command line: `slosh-ecs SCENE.ron [--out FILE.mcap] [--duration S] [--threads N]
-//! [--set PATH=VALUE]...`.
+//! The command line: `slosh-ecs SCENE.ron [options]` runs a scene (`run`); the subcommands
+//! `inspect`, `export`, `bench`, `validate` and `study` read a run's file, time the step,
+//! and run the validation suite and the studies (one module each; README.md lists the
+//! options).
 
 mod bench;
 mod export;

@@ -1,5 +1,6 @@
 //! The neighbour grid: a uniform cell grid over the tank and its ghost margin, with the
-//! particles physically sorted by cell, and the per-step neighbour lists built from it.
+//! particles physically sorted by cell, and the neighbour lists built from it (kept over
+//! several steps).
 //!
 //! When the grid is rebuilt (by `systems/neighbour_grid.rs`), the particles are re-sorted
 //! by cell and one scan of the 3 × 3 cell blocks lists, for every particle, the fluid

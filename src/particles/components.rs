@@ -24,7 +24,8 @@ pub struct Pressure(pub Real);
 pub struct Mass(pub Real);
 
 /// The permanent index of a particle, 0..N, fixed at spawn. The cell-sorted store is
-/// re-ordered every step; this id ties a store slot back to its entity.
+/// re-sorted whenever the neighbour grid is rebuilt; this id ties a store slot back to its
+/// entity.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ParticleId(pub u32);
 
