@@ -3,7 +3,6 @@
 //! stable counting sort, and no sum depends on the split.
 
 use slosh_ecs::prelude::*;
-use std::hash::{Hash, Hasher};
 
 mod common;
 
@@ -19,22 +18,7 @@ fn state_hash(threads: usize) -> u64 {
     pool.install(|| {
         let mut sim = Simulation::from_scene(&scene);
         sim.run_steps(300).unwrap();
-        let mut hasher = std::collections::hash_map::DefaultHasher::new();
-        let mut query = sim
-            .world
-            .query::<(&ParticleId, &Position, &Velocity, &Density)>();
-        let mut rows: Vec<_> = query
-            .iter(&sim.world)
-            .map(|(id, p, v, r)| (id.0, p.0.to_array(), v.0.to_array(), r.0))
-            .collect();
-        rows.sort_by_key(|r| r.0);
-        for (id, p, v, r) in rows {
-            id.hash(&mut hasher);
-            for x in p.iter().chain(v.iter()).chain(std::iter::once(&r)) {
-                x.to_bits().hash(&mut hasher);
-            }
-        }
-        hasher.finish()
+        sim.state_hash()
     })
 }
 

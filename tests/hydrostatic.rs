@@ -22,7 +22,7 @@ fn hydrostatic(surface_pressure: &str) -> (f64, f64, f64) {
     common::run_until(&mut sim, 2.0, |sim| {
         if sim.clock().time > 0.5 {
             let s = sim.world.resource::<ParticleStore>();
-            max_speed = s.vel.iter().map(|v| v.length()).fold(max_speed, f64::max);
+            max_speed = max_speed.max(slosh_ecs::validation::measure::max_speed(s));
         }
     });
     assert_eq!(sim.particle_count(), n0);

@@ -29,17 +29,6 @@ pub fn run_until(sim: &mut Simulation, t_end: f64, mut sample: impl FnMut(&Simul
     }
 }
 
-/// Horizontal centre of mass of the fluid.
-pub fn centre_of_mass_x(sim: &Simulation) -> f64 {
-    let s = sim.world.resource::<ParticleStore>();
-    let (mut m, mut mx) = (0.0, 0.0);
-    for k in 0..s.len() {
-        m += s.mass[k];
-        mx += s.mass[k] * s.pos[k].x;
-    }
-    mx / m
-}
-
 /// The slosh-ecs binary.
 pub fn binary() -> &'static Path {
     Path::new(env!("CARGO_BIN_EXE_slosh-ecs"))
@@ -65,19 +54,4 @@ pub fn temp_dir(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
-}
-
-/// Zero-crossing angular frequency of a sampled signal (its mean removed).
-pub fn crossing_frequency(t: &[f64], x: &[f64]) -> f64 {
-    let mean = x.iter().sum::<f64>() / x.len() as f64;
-    let mut crossings = Vec::new();
-    for k in 1..x.len() {
-        let (a, b) = (x[k - 1] - mean, x[k] - mean);
-        if a * b < 0.0 {
-            crossings.push(t[k - 1] + (t[k] - t[k - 1]) * a / (a - b));
-        }
-    }
-    assert!(crossings.len() >= 3, "fewer than 3 zero crossings");
-    std::f64::consts::PI * (crossings.len() - 1) as f64
-        / (crossings[crossings.len() - 1] - crossings[0])
 }
