@@ -15,10 +15,10 @@ mod load;
 mod text;
 
 pub use bundled::{BUNDLED, bundled};
-pub use check::{Finding, check};
+pub use check::{Finding, MAX_ITEMS, Severity, check, lattice_neighbour_counts};
 pub use error::SceneError;
-pub use load::{load, load_str};
-pub use text::{locate, set_value};
+pub use load::{LoadedScene, load, load_str};
+pub use text::{Location, locate, set_value};
 
 use crate::math::Real;
 use serde::{Deserialize, Serialize};
