@@ -15,9 +15,24 @@ use crate::tank::Tank;
 use bevy_ecs::prelude::*;
 use std::fmt;
 
+/// Which check stopped a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FailureKind {
+    /// A position, velocity or density is NaN or infinite.
+    NonFinite,
+    /// A particle left the tank.
+    OutsideTank,
+    /// A density deviation beyond the scene's `density_bound`.
+    DensityBound,
+    /// A particle moved farther than the neighbour lists allow.
+    SkinExceeded,
+}
+
 /// Why and where a run failed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Diagnosis {
+    /// The check that failed.
+    pub kind: FailureKind,
     /// Steps completed when the failure was found.
     pub step: u64,
     /// Simulated time \[s\].
@@ -72,7 +87,8 @@ pub fn check_state(
     } else {
         &[]
     };
-    let fail = |k: usize, what: String, cause: &str| Diagnosis {
+    let fail = |k: usize, kind: FailureKind, what: String, cause: &str| Diagnosis {
+        kind,
         step: clock.step,
         time: clock.time,
         particle: Some(store.id[k]),
@@ -89,18 +105,21 @@ pub fn check_state(
         let diagnosis = if !(p.is_finite() && v.is_finite() && rho.is_finite()) {
             Some(fail(
                 k,
+                FailureKind::NonFinite,
                 format!("non-finite state (position {p}, velocity {v}, density {rho})"),
                 "the scheme became unstable: Δt above the CFL limit, or c₀ too low for the flow speed",
             ))
         } else if !tank.contains(p) {
             Some(fail(
                 k,
+                FailureKind::OutsideTank,
                 format!("position ({:.5}, {:.5}) m is outside the tank", p.x, p.y),
                 "a particle crossed a wall: Δt too large for the wall's ghost repulsion, or a pressure blow-up",
             ))
         } else if (rho / fluid.rest_density - 1.0).abs() > bound {
             Some(fail(
                 k,
+                FailureKind::DensityBound,
                 format!(
                     "density deviation |ρ/ρ₀ − 1| = {:.4} above the bound {bound}",
                     (rho / fluid.rest_density - 1.0).abs()
@@ -110,6 +129,7 @@ pub fn check_state(
         } else if moved > max_move {
             Some(fail(
                 k,
+                FailureKind::SkinExceeded,
                 format!(
                     "moved {moved:.3e} m since the neighbour lists were built, more than half their skin ({max_move:.3e} m)"
                 ),

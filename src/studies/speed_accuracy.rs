@@ -129,7 +129,7 @@ pub fn measure(level: Level) -> Vec<Point> {
                 frequency_error: 100.0 * (run.omega / run.omega1 - 1.0).abs(),
                 decay: run.decay,
                 cost: run.wall_s / end,
-                failure: run.failure,
+                failure: run.failure.map(|d| d.to_string()),
                 pareto: false,
             });
         }

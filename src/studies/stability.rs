@@ -4,6 +4,7 @@
 //! by the first failure the engine detects or the first metric that leaves its band. The dam
 //! break with global against local APD gives the paper's Fig. 1 from the same study.
 
+use crate::diagnostics::FailureKind;
 use crate::fluid::Fluid;
 use crate::particles::ParticleStore;
 use crate::plot::{Figure, Panel, Series};
@@ -307,16 +308,11 @@ fn run_variant(v: &Variant, level: Level, reference: Option<&Trace>) -> Outcome 
     });
     let (mode, failed_at) = match &run.failure {
         Some(d) => {
-            let mode = if d.contains("non-finite") {
-                "NaN (blow-up)"
-            } else if d.contains("outside") {
-                "particles escaping the tank"
-            } else if d.contains("density deviation") {
-                "over-compression (density bound)"
-            } else if d.contains("moved") {
-                "particle jump larger than the neighbour skin"
-            } else {
-                "stopped by the engine"
+            let mode = match d.kind {
+                FailureKind::NonFinite => "NaN (blow-up)",
+                FailureKind::OutsideTank => "particles escaping the tank",
+                FailureKind::DensityBound => "over-compression (density bound)",
+                FailureKind::SkinExceeded => "particle jump larger than the neighbour skin",
             };
             (mode.to_string(), Some(run.sim.clock().time))
         }
@@ -327,7 +323,7 @@ fn run_variant(v: &Variant, level: Level, reference: Option<&Trace>) -> Outcome 
         mode,
         failed_at,
         end,
-        diagnosis: run.failure,
+        diagnosis: run.failure.map(|d| d.to_string()),
         trace,
     }
 }

@@ -222,7 +222,7 @@ pub fn run_case(case: &Case, level: Level, out_dir: &Path) -> CaseResult {
         command: format!("slosh-ecs validate{quick} --only {}", case.name),
         plot,
         notes,
-        failure: run.failure,
+        failure: run.failure.map(|d| d.to_string()),
         revision: env!("SLOSH_GIT_REVISION").to_string(),
     }
 }

@@ -79,7 +79,7 @@ pub fn front(level: Level) -> CaseRun {
             a / spacing,
             scene.scheme.time_step
         )],
-        failure: run.failure,
+        failure: run.failure.map(|d| d.to_string()),
     }
 }
 
@@ -195,6 +195,6 @@ pub fn pressure(level: Level) -> CaseRun {
             scene.scheme.time_step,
             500.0 * spacing
         )],
-        failure: run.failure,
+        failure: run.failure.map(|d| d.to_string()),
     }
 }

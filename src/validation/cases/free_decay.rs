@@ -76,7 +76,7 @@ pub(crate) fn measure(scene: &Scene, end: f64) -> FreeDecay {
         t,
         cm,
         eta,
-        failure: run.failure,
+        failure: run.failure.map(|d| d.to_string()),
         wall_s: run.wall_s,
     }
 }

@@ -103,6 +103,6 @@ pub fn run(level: Level) -> CaseRun {
             scene.scheme.time_step,
             scene.scheme.free_surface.as_ref().map(|f| f.pressure)
         )],
-        failure: run.failure,
+        failure: run.failure.map(|d| d.to_string()),
     }
 }

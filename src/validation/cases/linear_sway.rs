@@ -105,6 +105,6 @@ fn run(level: Level, omega: f64) -> CaseRun {
              probe's {sph_peak:.4} m.",
             scene.scheme.time_step
         )],
-        failure: run.failure,
+        failure: run.failure.map(|d| d.to_string()),
     }
 }

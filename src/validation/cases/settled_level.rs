@@ -59,7 +59,7 @@ fn history(scene: &Scene, end: f64) -> LevelHistory {
             h.volume.push(sim.stats().settled_level);
         }
     });
-    h.failure = run.failure;
+    h.failure = run.failure.map(|d| d.to_string());
     h
 }
 

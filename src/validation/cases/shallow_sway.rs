@@ -100,6 +100,6 @@ pub fn run(level: Level) -> CaseRun {
             scene.scheme.time_step,
             scene.scheme.sound_speed
         )],
-        failure: run.failure,
+        failure: run.failure.map(|d| d.to_string()),
     }
 }

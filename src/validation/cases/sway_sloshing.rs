@@ -69,7 +69,7 @@ fn run(level: Level, file: &str) -> CaseRun {
                 spacing,
                 t,
                 eta,
-                failure: run.failure,
+                failure: run.failure.map(|d| d.to_string()),
             }
         })
         .collect();
