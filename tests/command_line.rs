@@ -342,6 +342,26 @@ fn validate_and_study_reject_bad_arguments_and_list_the_cases() {
     assert_eq!(code, 2, "{stderr}");
     let (code, _, stderr) = common::slosh(&["validate", "--quick", "--threads", "0"]);
     assert_eq!(code, 2, "{stderr}");
+    // Kept results that cannot be read stop the suite before it runs, and stay as they were.
+    let dir = common::temp_dir("validate-bad-results");
+    std::fs::write(dir.join("results.json"), "{ not json").unwrap();
+    let (code, _, stderr) = common::slosh(&[
+        "validate",
+        "--quick",
+        "--only",
+        "hydrostatic",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("results.json: not a results file"),
+        "{stderr}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.join("results.json")).unwrap(),
+        "{ not json"
+    );
 }
 
 #[test]

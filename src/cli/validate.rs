@@ -49,6 +49,11 @@ pub fn validate(args: &ValidateArgs) -> i32 {
             return 2;
         }
     };
+    // The kept results must be readable before an hour of runs, not after.
+    if let Err(e) = report::load_results(&args.out) {
+        eprintln!("error: {e}");
+        return 2;
+    }
     let order: Vec<&str> = cases::all().iter().map(|c| c.name).collect();
     let mut missed = 0;
     for (k, case) in selected.iter().enumerate() {
@@ -77,7 +82,7 @@ pub fn validate(args: &ValidateArgs) -> i32 {
         }
         // The report is rewritten after every case: an interrupted suite keeps what it did.
         if let Err(e) = report::update(&args.out, &[result], &order) {
-            eprintln!("error: writing the report in {}: {e}", args.out.display());
+            eprintln!("error: writing the report: {e}");
             return 2;
         }
     }

@@ -12,12 +12,30 @@ pub const RESULTS_FILE: &str = "results.json";
 /// File name of the report.
 pub const REPORT_FILE: &str = "validation.md";
 
-/// The results kept in `dir` (empty when there are none or the file is unreadable).
-pub fn load_results(dir: &Path) -> BTreeMap<String, CaseResult> {
-    std::fs::read_to_string(dir.join(RESULTS_FILE))
-        .ok()
-        .and_then(|text| serde_json::from_str(&text).ok())
-        .unwrap_or_default()
+/// The results kept in `dir`: empty when there are none; an error (naming the file) when
+/// the file is there but cannot be read as results, so that a rerun never drops the other
+/// cases' rows silently.
+pub fn load_results(dir: &Path) -> std::io::Result<BTreeMap<String, CaseResult>> {
+    let path = dir.join(RESULTS_FILE);
+    let text = match std::fs::read_to_string(&path) {
+        Ok(text) => text,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(BTreeMap::new()),
+        Err(e) => {
+            return Err(std::io::Error::new(
+                e.kind(),
+                format!("{}: cannot read: {e}", path.display()),
+            ));
+        }
+    };
+    serde_json::from_str(&text).map_err(|e| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!(
+                "{}: not a results file ({e}); move it aside to start a new report",
+                path.display()
+            ),
+        )
+    })
 }
 
 /// Merges `fresh` into the results kept in `dir`, writes them back and regenerates the
@@ -27,7 +45,7 @@ pub fn update(
     fresh: &[CaseResult],
     order: &[&str],
 ) -> std::io::Result<std::path::PathBuf> {
-    let mut kept = load_results(dir);
+    let mut kept = load_results(dir)?;
     for r in fresh {
         kept.insert(r.name.clone(), r.clone());
     }
