@@ -39,10 +39,11 @@ impl Plugin for ShepardFilterPlugin {
     }
 }
 
-/// Applies the filter on steps that are multiples of the period.
+/// Applies the filter on steps that are multiples of the period, to the particles and their
+/// ghosts.
 pub fn shepard_filter(
     mut store: ResMut<ParticleStore>,
-    ghosts: Res<GhostParticles>,
+    mut ghosts: ResMut<GhostParticles>,
     grid: Res<NeighbourGrid>,
     fluid: Res<Fluid>,
     clock: Res<SimClock>,
@@ -73,4 +74,6 @@ pub fn shepard_filter(
             *out = num / den;
         });
     store.rho.copy_from_slice(&filter.filtered);
+    // The ghosts were mirrored before the filter; VXSPH and APD read them after it.
+    ghosts.refresh_density(&store);
 }

@@ -49,10 +49,11 @@ impl Plugin for FreeSurfacePlugin {
 }
 
 /// Counts neighbours, sets the phase, and (zero-pressure condition) puts free-surface
-/// particles at ρ₀.
+/// particles at ρ₀, their ghosts with them (the ghosts were mirrored before the detection,
+/// and the density filter and VXSPH later in the step read them).
 pub fn detect_free_surface(
     mut store: ResMut<ParticleStore>,
-    ghosts: Res<GhostParticles>,
+    mut ghosts: ResMut<GhostParticles>,
     grid: Res<NeighbourGrid>,
     fluid: Res<Fluid>,
     settings: Res<FreeSurfaceSettings>,
@@ -91,4 +92,5 @@ pub fn detect_free_surface(
         .zip(phase.par_iter())
         .filter(|(_, p)| **p == Phase::FreeSurface)
         .for_each(|(r, _)| *r = rho0);
+    ghosts.refresh_density(&store);
 }
