@@ -32,13 +32,15 @@ static GLOBAL: Counting = Counting;
 /// The count is process-wide: the tests take turns.
 static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
-#[test]
-fn steady_steps_do_not_allocate() {
+/// Allocations made by `counted`, after `warm_up`, on the full paper scheme (all
+/// corrections, probe) of Case 1 at a coarse spacing. Run inside the pool, as the command
+/// line does: parallel loops started from a worker thread use its own deque; started from
+/// outside, rayon's global injector allocates a block every 63 jobs.
+fn allocations(
+    warm_up: impl FnOnce(&mut Simulation) + Send,
+    counted: impl FnOnce(&mut Simulation) + Send,
+) -> u64 {
     let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    // The full paper scheme (all corrections, probe) at a coarse spacing.
-    // Run inside the pool, as the command line does: parallel loops started from a worker
-    // thread use its own deque; started from outside, rayon's global injector allocates a
-    // block every 63 jobs.
     let scene = common::scene(
         "case1.ron",
         &["fluid.spacing=0.03", "scheme.time_step=4e-4"],
@@ -47,49 +49,42 @@ fn steady_steps_do_not_allocate() {
         .num_threads(2)
         .build()
         .unwrap();
-    let during = pool.install(|| {
+    pool.install(|| {
         let mut sim = Simulation::from_scene(&scene);
         sim.run_steps(50).unwrap();
+        warm_up(&mut sim);
         let before = ALLOCATIONS.load(Ordering::Relaxed);
-        sim.run_steps(200).unwrap();
+        counted(&mut sim);
         ALLOCATIONS.load(Ordering::Relaxed) - before
-    });
+    })
+}
+
+#[test]
+fn steady_steps_do_not_allocate() {
+    let during = allocations(|_| {}, |sim| sim.run_steps(200).unwrap());
     assert_eq!(during, 0, "{during} allocations in 200 steady steps");
+}
+
+/// Widens the skin to three times its width (the calm flow narrows it back at the next
+/// step), then runs 20 steps.
+fn widen_and_step(sim: &mut Simulation) {
+    let mut grid = sim.world.resource_mut::<NeighbourGrid>();
+    let wide = 3.0 * grid.skin;
+    grid.set_skin(wide);
+    assert!(grid.nx > 0 && grid.skin == wide);
+    sim.run_steps(20).unwrap();
 }
 
 #[test]
 fn widening_and_narrowing_the_skin_does_not_allocate() {
-    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     // The skin widens at violent events and narrows back after (`NeighbourGrid::fit_skin`):
     // the cells, their ranges and the column schedule are laid out again each time, in the
-    // capacity of the starting (narrowest, most columns) layout.
-    let scene = common::scene(
-        "case1.ron",
-        &["fluid.spacing=0.03", "scheme.time_step=4e-4"],
-    );
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .unwrap();
-    let during = pool.install(|| {
-        let mut sim = Simulation::from_scene(&scene);
-        sim.run_steps(50).unwrap();
-        let widen = |sim: &mut Simulation| {
-            let mut grid = sim.world.resource_mut::<NeighbourGrid>();
-            let wide = 3.0 * grid.skin;
-            grid.set_skin(wide);
-            assert!(grid.nx > 0 && grid.skin == wide);
-        };
-        // Once for the buffers to grow, then counted: the calm flow narrows the skin back
-        // at the next step.
-        widen(&mut sim);
-        sim.run_steps(20).unwrap();
-        let before = ALLOCATIONS.load(Ordering::Relaxed);
+    // capacity of the starting (narrowest, most columns) layout. Once for the buffers to
+    // grow, then counted.
+    let during = allocations(widen_and_step, |sim| {
         for _ in 0..3 {
-            widen(&mut sim);
-            sim.run_steps(20).unwrap();
+            widen_and_step(sim);
         }
-        ALLOCATIONS.load(Ordering::Relaxed) - before
     });
     assert_eq!(during, 0, "{during} allocations over three skin changes");
 }
