@@ -322,6 +322,6 @@ mod tests {
         let rows: Vec<&str> = csv.lines().collect();
         assert_eq!(rows[0], "panel,series,x,y");
         assert_eq!(rows.len(), 1 + 100 + 3);
-        assert_eq!(rows[101], "\"log-log\",\"runs\",1,0.1");
+        assert_eq!(rows[101], "log-log,runs,1,0.1");
     }
 }
