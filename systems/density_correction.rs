@@ -39,11 +39,10 @@ impl Plugin for ShepardFilterPlugin {
     }
 }
 
-/// Applies the filter on steps that are multiples of the period, to the particles and their
-/// ghosts.
+/// Applies the filter on steps that are multiples of the period.
 pub fn shepard_filter(
     mut store: ResMut<ParticleStore>,
-    mut ghosts: ResMut<GhostParticles>,
+    ghosts: Res<GhostParticles>,
     grid: Res<NeighbourGrid>,
     fluid: Res<Fluid>,
     clock: Res<SimClock>,
@@ -74,6 +73,4 @@ pub fn shepard_filter(
             *out = num / den;
         });
     store.rho.copy_from_slice(&filter.filtered);
-    // The ghosts were mirrored before the filter; VXSPH and APD read them after it.
-    ghosts.refresh_density(&store);
 }

@@ -49,11 +49,10 @@ impl Plugin for FreeSurfacePlugin {
 }
 
 /// Counts neighbours, sets the phase, and (zero-pressure condition) puts free-surface
-/// particles at ρ₀, their ghosts with them (the ghosts were mirrored before the detection,
-/// and the density filter and VXSPH later in the step read them).
+/// particles at ρ₀.
 pub fn detect_free_surface(
     mut store: ResMut<ParticleStore>,
-    mut ghosts: ResMut<GhostParticles>,
+    ghosts: Res<GhostParticles>,
     grid: Res<NeighbourGrid>,
     fluid: Res<Fluid>,
     settings: Res<FreeSurfaceSettings>,
@@ -92,5 +91,4 @@ pub fn detect_free_surface(
         .zip(phase.par_iter())
         .filter(|(_, p)| **p == Phase::FreeSurface)
         .for_each(|(r, _)| *r = rho0);
-    ghosts.refresh_density(&store);
 }

@@ -76,37 +76,3 @@ fn hydrostatic_tank_with_the_papers_zero_surface_pressure() {
         "bottom pressure ratio {bottom}"
     );
 }
-
-#[test]
-fn ghosts_carry_their_sources_density_after_every_step() {
-    // The zero-pressure condition puts free-surface particles at ρ₀, and the density filter
-    // changes every density, after the ghosts were mirrored; VXSPH and APD read the ghosts
-    // later in the same step. Checked on filter steps and between them.
-    let scene = common::scene(
-        "hydrostatic.ron",
-        &[
-            "fluid.spacing=0.02",
-            "scheme.time_step=3e-4",
-            "scheme.free_surface=Some((neighbour_threshold: 31, pressure: Zero))",
-        ],
-    );
-    let mut sim = Simulation::from_scene(&scene);
-    let mut surface_ghosts = 0;
-    for step in 1..=45 {
-        sim.run_steps(1).unwrap();
-        let store = sim.world.resource::<ParticleStore>();
-        let ghosts = sim.world.resource::<slosh_ecs::particles::GhostParticles>();
-        for (g, &s) in ghosts.source.iter().enumerate() {
-            let s = s as usize;
-            assert_eq!(
-                ghosts.rho[g], store.rho[s],
-                "step {step}: ghost {g} of slot {s}"
-            );
-            surface_ghosts += usize::from(store.phase[s] == Phase::FreeSurface);
-        }
-    }
-    assert!(
-        surface_ghosts > 0,
-        "no ghost of a surface particle was checked"
-    );
-}

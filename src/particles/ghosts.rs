@@ -74,18 +74,6 @@ impl GhostParticles {
         self.volume.resize(n, 0.0);
     }
 
-    /// Copies each source's density (and with it m/ρ) to its ghosts: for a system that
-    /// changes densities after the ghosts were mirrored (the density filter, the
-    /// zero-pressure surface condition), so that the systems after it in the step read
-    /// ghosts that carry their source's state.
-    pub fn refresh_density(&mut self, store: &ParticleStore) {
-        for g in 0..self.source.len() {
-            let s = self.source[g] as usize;
-            self.rho[g] = store.rho[s];
-            self.volume[g] = self.mass[g] / store.rho[s];
-        }
-    }
-
     /// Refreshes every ghost from its source: mirrored position and velocity, copied density,
     /// mass and sound speed. The pressure is the source's, plus ρ f·(r_ghost − r_source) when
     /// a body force per unit mass `f` is given and that term is positive: the wall-normal
