@@ -1,8 +1,10 @@
 //! Micro-benchmarks of the step's parts on Case 1 at the paper's resolution (5,190
 //! particles): neighbour grid (gather, and gather + sort on a rebuild), ghost generation
 //! and neighbour lists (both on a rebuild), the
-//! continuity + momentum pair loop, free-surface detection, APD, VXSPH, and one full step.
-//! Each part runs alone on a state prepared by 20 full steps.
+//! continuity + momentum pair loop, free-surface detection, APD, VXSPH, the short per-particle
+//! loops (equation of state, predictor, corrector, body force, ghost mirror, write-back,
+//! diagnostics), and one full step. Each part runs alone on a state prepared by 20 full
+//! steps.
 //!
 //! `cargo bench --bench step`
 
@@ -10,7 +12,8 @@ use criterion::measurement::WallTime;
 use criterion::{BenchmarkGroup, Criterion, criterion_group, criterion_main};
 use slosh_ecs::prelude::*;
 use slosh_ecs::systems::{
-    apd, continuity_momentum, free_slip_walls, free_surface, neighbour_grid, vxsph,
+    apd, body_force, continuity_momentum, equation_of_state, free_slip_walls, free_surface,
+    neighbour_grid, predictor_corrector, vxsph,
 };
 
 fn case1() -> Simulation {
@@ -87,6 +90,52 @@ fn parts(c: &mut Criterion) {
         w,
         "free-surface detection",
         free_surface::detect_free_surface,
+        nothing,
+    );
+    // The short loops between the pair passes, each a few nanoseconds per particle; before
+    // APD, whose repeated shifts would move the particles far enough to fail the
+    // diagnostics' list check (after which the check returns at once).
+    bench_system(
+        &mut g,
+        w,
+        "equation of state",
+        equation_of_state::equation_of_state,
+        nothing,
+    );
+    bench_system(
+        &mut g,
+        w,
+        "predictor half step",
+        predictor_corrector::predict,
+        nothing,
+    );
+    bench_system(
+        &mut g,
+        w,
+        "corrector",
+        predictor_corrector::correct,
+        nothing,
+    );
+    bench_system(&mut g, w, "body force", body_force::body_force, nothing);
+    bench_system(
+        &mut g,
+        w,
+        "ghost mirror",
+        free_slip_walls::mirror_ghosts,
+        nothing,
+    );
+    bench_system(
+        &mut g,
+        w,
+        "write-back",
+        slosh_ecs::particles::sync::write_back,
+        nothing,
+    );
+    bench_system(
+        &mut g,
+        w,
+        "diagnostics",
+        slosh_ecs::diagnostics::check_state,
         nothing,
     );
     bench_system(&mut g, w, "APD", apd::apd, nothing);
