@@ -165,7 +165,7 @@ pub fn check(scene: &Scene) -> Vec<Finding> {
     if positive(dx) && positive(l) && positive(hgt) {
         // Sizes the engine could not hold, refused here rather than by running out of
         // memory: the tank full of particles bounds the fluid, and the neighbour grid has
-        // one cell per support + skin (0.1 of it) over the tank and one around it.
+        // one cell per support + starting skin over the tank and one around it.
         let particles = l * hgt / (dx * dx);
         if particles > MAX_ITEMS {
             error(
@@ -176,7 +176,10 @@ pub fn check(scene: &Scene) -> Vec<Finding> {
                 ),
             );
         } else if positive(s.smoothing_ratio) {
-            let cell = 1.1 * QuinticKernel::SUPPORT_RATIO * s.smoothing_ratio * dx;
+            let cell = (1.0 + crate::neighbours::SKIN_FRACTION)
+                * QuinticKernel::SUPPORT_RATIO
+                * s.smoothing_ratio
+                * dx;
             let cells = (l / cell + 2.0) * (hgt / cell + 2.0);
             if cells > MAX_ITEMS {
                 error(
