@@ -8,7 +8,7 @@
 //!   system sets ([`schedule`]), the simulation driver and plugin trait ([`simulation`]), the
 //!   cell-sorted neighbour grid ([`neighbours`]), the kernel ([`kernel`]), the tank
 //!   ([`tank`]), scenes in RON ([`scene`]), output to MCAP ([`output`]) and the command line
-//!   ([`cli`]).
+//!   ([`cli`]), and the per-set timer behind `bench --profile` ([`profile`]).
 //! * `systems/` holds the **physics and probes**: one file per system (equation of state,
 //!   continuity + momentum, free-surface detection, APD, VXSPH, ...), each a [`Plugin`]
 //!   written against the same public API a user's plugin uses. See [`systems`].
@@ -27,6 +27,7 @@ pub mod neighbours;
 pub mod output;
 pub mod particles;
 pub mod plot;
+pub mod profile;
 pub mod scene;
 pub mod schedule;
 pub mod simulation;

@@ -142,20 +142,11 @@ pub fn stepping(clock: Res<SimClock>) -> bool {
     !clock.initialising
 }
 
-fn settings() -> ScheduleBuildSettings {
-    ScheduleBuildSettings {
-        ambiguity_detection: LogLevel::Error,
-        ..ScheduleBuildSettings::default()
-    }
-}
-
-/// The empty [`Step`] schedule with its sets ordered.
-pub fn step_schedule() -> Schedule {
-    use StepSet::*;
-    let mut schedule = Schedule::new(Step);
-    schedule.set_build_settings(settings());
-    schedule.configure_sets(
-        (
+impl StepSet {
+    /// Every set, in the order the [`Step`] schedule runs them.
+    pub const ORDER: [StepSet; 16] = {
+        use StepSet::*;
+        [
             First,
             NeighbourGrid,
             PredictorEvaluation,
@@ -172,9 +163,49 @@ pub fn step_schedule() -> Schedule {
             Probes,
             Output,
             Last,
-        )
-            .chain(),
-    );
+        ]
+    };
+}
+
+impl EvalSet {
+    /// Every set, in the order the [`Evaluation`] schedule runs them.
+    pub const ORDER: [EvalSet; 7] = {
+        use EvalSet::*;
+        [
+            First,
+            TankMotion,
+            EquationOfState,
+            Ghosts,
+            Rates,
+            Forces,
+            Last,
+        ]
+    };
+}
+
+impl SearchSet {
+    /// Every set, in the order the [`NeighbourSearch`] schedule runs them.
+    pub const ORDER: [SearchSet; 3] = [SearchSet::Sort, SearchSet::Ghosts, SearchSet::Lists];
+}
+
+/// A schedule labelled `label` whose sets run in the order of `sets`, one after the other.
+fn chained(label: impl ScheduleLabel, sets: &[impl SystemSet + Copy]) -> Schedule {
+    let mut schedule = Schedule::new(label);
+    schedule.set_build_settings(ScheduleBuildSettings {
+        ambiguity_detection: LogLevel::Error,
+        ..ScheduleBuildSettings::default()
+    });
+    for pair in sets.windows(2) {
+        schedule.configure_sets(pair[0].before(pair[1]));
+    }
+    schedule
+}
+
+/// The empty [`Step`] schedule with its sets ordered; all but those of the initialisation
+/// run (module docs) run only on real steps.
+pub fn step_schedule() -> Schedule {
+    use StepSet::*;
+    let mut schedule = chained(Step, &StepSet::ORDER);
     for set in [
         First,
         PredictorEvaluation,
@@ -193,29 +224,10 @@ pub fn step_schedule() -> Schedule {
 
 /// The empty [`Evaluation`] schedule with its sets ordered.
 pub fn evaluation_schedule() -> Schedule {
-    use EvalSet::*;
-    let mut schedule = Schedule::new(Evaluation);
-    schedule.set_build_settings(settings());
-    schedule.configure_sets(
-        (
-            First,
-            TankMotion,
-            EquationOfState,
-            Ghosts,
-            Rates,
-            Forces,
-            Last,
-        )
-            .chain(),
-    );
-    schedule
+    chained(Evaluation, &EvalSet::ORDER)
 }
 
 /// The empty [`NeighbourSearch`] schedule with its sets ordered.
 pub fn neighbour_search_schedule() -> Schedule {
-    use SearchSet::*;
-    let mut schedule = Schedule::new(NeighbourSearch);
-    schedule.set_build_settings(settings());
-    schedule.configure_sets((Sort, Ghosts, Lists).chain());
-    schedule
+    chained(NeighbourSearch, &SearchSet::ORDER)
 }

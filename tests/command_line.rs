@@ -317,6 +317,49 @@ fn bench_prints_one_json_line_with_the_contract_fields() {
     }
     assert_eq!(v["steps"], 5);
     assert!(v["particles"].as_u64().unwrap() > 100);
+    assert!(
+        v.get("profile_us_per_step").is_none(),
+        "only with --profile"
+    );
+}
+
+#[test]
+fn bench_profile_times_the_sets_of_the_step() {
+    let (code, stdout, stderr) = run(&[
+        "bench",
+        "scenes/case1.ron",
+        "--steps",
+        "5",
+        "--warmup",
+        "1",
+        "--scale",
+        "0.4",
+        "--profile",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    let profile = &v["profile_us_per_step"];
+    let step: f64 = profile["Step"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|t| t.as_f64().unwrap())
+        .sum();
+    let wall_per_step = v["wall_s"].as_f64().unwrap() * 1e6 / 5.0;
+    assert!(
+        step > 0.5 * wall_per_step && step < 1.01 * wall_per_step,
+        "{v}"
+    );
+    for (schedule, set) in [
+        ("Step", "Shifting"),
+        ("Evaluation", "Rates"),
+        ("NeighbourSearch", "Sort"),
+    ] {
+        assert!(
+            profile[schedule][set].as_f64().unwrap() > 0.0,
+            "{schedule} {set}: {v}"
+        );
+    }
 }
 
 #[test]

@@ -1,9 +1,10 @@
-//! `slosh-ecs bench [SCENE] [--steps N] [--threads N] [--scale K]`: the full step of a scene
+//! `slosh-ecs bench [SCENE] [--steps N] [--threads N] [--scale K] [--profile]`: the full step of a scene
 //! without output, timed after a warm-up; one line of JSON.
 
 use super::load_scene;
 use crate::neighbours::NeighbourGrid;
 use crate::particles::{GhostParticles, ParticleStore};
+use crate::profile::SetProfile;
 use crate::simulation::Simulation;
 use clap::Args;
 use std::path::PathBuf;
@@ -27,6 +28,10 @@ pub struct BenchArgs {
     /// Make the same tank K times finer: spacing and Δt divided by K (K² particles).
     #[arg(long, default_value_t = 1.0)]
     pub scale: f64,
+    /// Also time every system set inside the step, printed as `profile`: microseconds per
+    /// step, by schedule and set.
+    #[arg(long)]
+    pub profile: bool,
     /// Override a scene field, as for a run.
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
@@ -79,11 +84,17 @@ pub fn bench(args: &BenchArgs) -> i32 {
     }
     pool.install(|| {
         let mut sim = Simulation::from_scene(&scene);
+        if args.profile {
+            sim.enable_profile();
+        }
         if let Err(d) = sim.run_steps(args.warmup) {
             eprintln!("error: the warm-up failed at {d}");
             return 1;
         }
         let rebuilds_before = sim.world.resource::<NeighbourGrid>().rebuilds;
+        if let Some(mut profile) = sim.world.get_resource_mut::<SetProfile>() {
+            profile.reset();
+        }
         let start = Instant::now();
         if let Err(d) = sim.run_steps(args.steps) {
             eprintln!("error: the run failed at {d}");
@@ -104,7 +115,7 @@ pub fn bench(args: &BenchArgs) -> i32 {
         };
         let steps = args.steps as f64;
         let rebuilds = sim.world.resource::<NeighbourGrid>().rebuilds - rebuilds_before;
-        let json = serde_json::json!({
+        let mut json = serde_json::json!({
             "scene": args.scene.display().to_string(),
             "scale": args.scale,
             "particles": sim.particle_count(),
@@ -121,6 +132,9 @@ pub fn bench(args: &BenchArgs) -> i32 {
             "peak_rss_bytes": peak_rss_bytes(),
             "bytes_per_particle": peak_rss_bytes() as f64 / particles,
         });
+        if let Some(profile) = sim.world.get_resource::<SetProfile>() {
+            json["profile_us_per_step"] = profile.per_step_micros(args.steps);
+        }
         println!("{json}");
         0
     })
