@@ -4,7 +4,6 @@
 use crate::particles::ParticleStore;
 use crate::prelude::*;
 use crate::schedule::Evaluation;
-use rayon::prelude::*;
 
 /// Adds gravity and the tank-frame inertial force to every particle's acceleration.
 pub struct BodyForcePlugin;
@@ -15,12 +14,16 @@ impl Plugin for BodyForcePlugin {
     }
 }
 
-/// acc += (−ẍ_T, −g).
+/// acc += (−ẍ_T, −g). A sequential loop: on two threads rayon's default split of this
+/// one-add-per-particle loop took 21–25 µs per step against 5 µs on one (`bench
+/// --profile`), the task hand-offs costing more than the adds.
 pub fn body_force(
     mut store: ResMut<ParticleStore>,
     fluid: Res<crate::fluid::Fluid>,
     tank: Res<TankKinematics>,
 ) {
     let f = Vec2::new(-tank.acceleration, -fluid.gravity);
-    store.acc.par_iter_mut().for_each(|a| *a += f);
+    for a in &mut store.acc {
+        *a += f;
+    }
 }
