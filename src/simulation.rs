@@ -146,21 +146,16 @@ impl Simulation {
 
     /// Whole-fluid statistics of the current state (what `/stats` carries).
     pub fn stats(&self) -> crate::output::RunStats {
-        let clock = self.clock();
-        let mut stats = crate::output::RunStats::measure(
+        crate::output::RunStats::measure(
             self.world.resource::<ParticleStore>(),
             self.world.resource::<GhostParticles>().len(),
             self.world.resource::<Fluid>(),
             self.world.resource::<Tank>(),
-            clock.time,
-            clock.step,
-            clock.dt,
-        );
-        stats.wall_reflections = self
-            .world
-            .get_resource::<crate::systems::free_slip_walls::WallContacts>()
-            .map_or(0, |c| c.total);
-        stats
+            self.clock(),
+            self.world
+                .get_resource::<crate::systems::free_slip_walls::WallContacts>()
+                .map_or(0, |c| c.total),
+        )
     }
 
     /// Runs the initialisation pass (phases, probes and first output at t = 0) if it has not

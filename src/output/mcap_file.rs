@@ -422,8 +422,8 @@ pub fn write_frame(
             );
         }
     }
-    let mut stats = RunStats::measure(&store, ghosts.len(), &fluid, &tank, t, clock.step, clock.dt);
-    stats.wall_reflections = contacts.map_or(0, |c| c.total);
+    let reflections = contacts.map_or(0, |c| c.total);
+    let stats = RunStats::measure(&store, ghosts.len(), &fluid, &tank, &clock, reflections);
     if let Ok(json) = serde_json::to_vec(&stats) {
         out.stats.log_with_meta(
             &json,

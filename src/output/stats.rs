@@ -1,5 +1,6 @@
 //! Run statistics: the numbers `/stats` carries and the command line summarises.
 
+use crate::clock::SimClock;
 use crate::fluid::Fluid;
 use crate::math::Real;
 use crate::particles::{ParticleStore, Phase};
@@ -41,22 +42,23 @@ pub struct RunStats {
 }
 
 impl RunStats {
-    /// Statistics of the store's state.
+    /// Statistics of the store's state at `clock`'s time, with `wall_reflections` wall
+    /// contacts so far.
     pub fn measure(
         store: &ParticleStore,
         ghosts: usize,
         fluid: &Fluid,
         tank: &Tank,
-        time: Real,
-        step: u64,
-        dt: Real,
+        clock: &SimClock,
+        wall_reflections: u64,
     ) -> Self {
         let mut s = Self {
-            time,
-            step,
-            dt,
+            time: clock.time,
+            step: clock.step,
+            dt: clock.dt,
             particles: store.len() as u64,
             ghosts: ghosts as u64,
+            wall_reflections,
             ..Self::default()
         };
         let mut total_mass = 0.0;
