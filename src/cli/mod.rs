@@ -61,8 +61,10 @@ pub enum Command {
         /// The topic, e.g. /probes/left.
         #[arg(long)]
         topic: String,
-        /// Write CSV (the only format).
-        #[arg(long, default_value_t = true)]
+        /// CSV output. CSV is the only format, written with or without this flag; the flag
+        /// keeps the documented form `export RUN.mcap --topic T --csv` explicit, and leaves
+        /// room for other formats without changing what it means.
+        #[arg(long)]
         csv: bool,
         /// Output file [default: standard output].
         #[arg(long)]
