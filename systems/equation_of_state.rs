@@ -38,6 +38,7 @@ pub fn equation_of_state(
     zero_surface: Res<ZeroSurfacePressure>,
 ) {
     let zero_surface = zero_surface.0;
+    let eos = fluid.equation_of_state();
     let ParticleStore {
         rho,
         mass,
@@ -55,11 +56,11 @@ pub fn equation_of_state(
         .zip(rho.par_iter().zip(mass.par_iter().zip(phase.par_iter())))
         .with_min_len(256)
         .for_each(|(((p, c), (term, vol)), (&rho, (&m, &phase)))| {
-            *c = fluid.local_sound_speed(rho);
+            *c = eos.sound_speed(rho);
             *p = if zero_surface && phase == Phase::FreeSurface {
                 0.0
             } else {
-                fluid.pressure(rho)
+                eos.pressure(rho)
             };
             *term = *p / (rho * rho);
             *vol = m / rho;
