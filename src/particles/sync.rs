@@ -7,6 +7,8 @@ use super::{Density, ParticleId, ParticleStore, Phase, Position, Pressure, Veloc
 use bevy_ecs::prelude::*;
 
 /// Writes the end-of-step state of every particle from the store back to its components.
+/// The phase is marked changed only where it changed (a system can watch `Changed<Phase>`
+/// for the particles that reached or left the free surface).
 pub fn write_back(
     store: Res<ParticleStore>,
     mut particles: Query<(
@@ -24,6 +26,6 @@ pub fn write_back(
         vel.0 = store.vel[k];
         rho.0 = store.rho[k];
         p.0 = store.pressure[k];
-        *phase = store.phase[k];
+        phase.set_if_neq(store.phase[k]);
     }
 }
