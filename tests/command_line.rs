@@ -286,9 +286,10 @@ fn failing_runs_diagnose_and_keep_their_output() {
     );
 }
 
-#[test]
-fn bench_prints_one_json_line_with_the_contract_fields() {
-    let (code, stdout, stderr) = run(&[
+/// `bench` on Case 1 at 0.4 × its resolution for 5 steps after 1, with `extra` arguments:
+/// its one line of JSON.
+fn bench_json(extra: &[&str]) -> serde_json::Value {
+    let mut args = vec![
         "bench",
         "scenes/case1.ron",
         "--steps",
@@ -297,11 +298,18 @@ fn bench_prints_one_json_line_with_the_contract_fields() {
         "1",
         "--scale",
         "0.4",
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    let (code, stdout, stderr) = run(&args);
     assert_eq!(code, 0, "{stderr}");
     let lines: Vec<&str> = stdout.lines().collect();
     assert_eq!(lines.len(), 1, "{stdout}");
-    let v: serde_json::Value = serde_json::from_str(lines[0]).unwrap();
+    serde_json::from_str(lines[0]).unwrap()
+}
+
+#[test]
+fn bench_prints_one_json_line_with_the_contract_fields() {
+    let v = bench_json(&[]);
     for field in [
         "particles",
         "ghosts",
@@ -325,19 +333,7 @@ fn bench_prints_one_json_line_with_the_contract_fields() {
 
 #[test]
 fn bench_profile_times_the_sets_of_the_step() {
-    let (code, stdout, stderr) = run(&[
-        "bench",
-        "scenes/case1.ron",
-        "--steps",
-        "5",
-        "--warmup",
-        "1",
-        "--scale",
-        "0.4",
-        "--profile",
-    ]);
-    assert_eq!(code, 0, "{stderr}");
-    let v: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    let v = bench_json(&["--profile"]);
     let profile = &v["profile_us_per_step"];
     let step: f64 = profile["Step"]
         .as_object()
