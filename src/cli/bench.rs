@@ -1,5 +1,5 @@
-//! `slosh-ecs bench [SCENE] [--steps N] [--threads N] [--scale K] [--profile]`: the full step of a scene
-//! without output, timed after a warm-up; one line of JSON.
+//! `slosh-ecs bench [SCENE] [--steps N] [--threads N] [--scale K] [--profile]`: the full
+//! step of a scene without output, timed after a warm-up; one line of JSON.
 
 use super::load_scene;
 use crate::neighbours::NeighbourGrid;
@@ -28,8 +28,8 @@ pub struct BenchArgs {
     /// Make the same tank K times finer: spacing and Δt divided by K (K² particles).
     #[arg(long, default_value_t = 1.0)]
     pub scale: f64,
-    /// Also time every system set inside the step, printed as `profile`: microseconds per
-    /// step, by schedule and set.
+    /// Also time every system set inside the step, printed as `profile_us_per_step`:
+    /// microseconds per step, by schedule and set (`crate::profile`).
     #[arg(long)]
     pub profile: bool,
     /// Override a scene field, as for a run.
