@@ -325,6 +325,13 @@ fn bench_prints_one_json_line_with_the_contract_fields() {
     }
     assert_eq!(v["steps"], 5);
     assert!(v["particles"].as_u64().unwrap() > 100);
+    // The lists hold every neighbour inside the support, and those in the skin besides.
+    let (listed, inside) = (
+        v["listed_neighbours_per_particle"].as_f64().unwrap(),
+        v["neighbours_per_particle"].as_f64().unwrap(),
+    );
+    assert!(listed > inside && inside > 10.0, "{v}");
+    assert!(v["skin_over_support"].as_f64().unwrap() >= 0.1, "{v}");
     assert!(
         v.get("profile_us_per_step").is_none(),
         "only with --profile"

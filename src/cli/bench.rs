@@ -114,13 +114,18 @@ pub fn bench(args: &BenchArgs) -> i32 {
             sim.world.resource::<NeighbourGrid>().listed_pairs() as u64
         };
         let steps = args.steps as f64;
-        let rebuilds = sim.world.resource::<NeighbourGrid>().rebuilds - rebuilds_before;
+        let grid = sim.world.resource::<NeighbourGrid>();
+        let rebuilds = grid.rebuilds - rebuilds_before;
         let mut json = serde_json::json!({
             "scene": args.scene.display().to_string(),
             "scale": args.scale,
             "particles": sim.particle_count(),
             "ghosts": ghosts,
             "neighbours_per_particle": pairs as f64 / particles,
+            // Entries of the kept lists (within support + skin), and the skin at the end:
+            // what the pair loops walk, against what they evaluate.
+            "listed_neighbours_per_particle": grid.listed_pairs() as f64 / particles,
+            "skin_over_support": grid.skin / grid.support,
             "steps": args.steps,
             "wall_s": wall,
             "steps_per_s": steps / wall,
