@@ -7,7 +7,8 @@
 //! after every set, and each stamp adds the time since the one before it to the set between
 //! them. Systems a plugin adds to a set are timed with it; the time between two sets (the
 //! executor's own work) is part of the later set. A stamp reads the clock once (tens of
-//! nanoseconds, ~30 per step).
+//! nanoseconds; 37 stamps per step: 17 in the step, 8 in each of the two evaluations, 4 in
+//! the neighbour search).
 //!
 //! The [`Evaluation`] schedule runs twice per step: its sets hold the sum of both runs, and
 //! the `PredictorEvaluation` and `CorrectorEvaluation` sets of the [`Step`] schedule hold
@@ -133,8 +134,9 @@ impl Simulation {
         schedule: usize,
         sets: &[impl SystemSet + Copy],
     ) {
-        // The stamps touch only the profile, and each is ordered against its neighbours
-        // through the sets between them: no ambiguity with any other system.
+        // A stamp's place comes from the sets around it; it touches nothing but the profile,
+        // which no other system reads, so it is declared free of ambiguity with every system
+        // (the schedules refuse ambiguous order otherwise).
         for k in 0..=sets.len() {
             let stamp = move |mut p: ResMut<SetProfile>| p.stamp(schedule, k);
             let stamp = stamp.ambiguous_with_all();

@@ -28,11 +28,9 @@ fn edits_between_steps_reach_the_store() {
             _ => {}
         }
     }
-    let masses: Vec<Real> = {
+    let masses = {
         let store = sim.world.resource::<ParticleStore>();
-        [3usize, 7]
-            .map(|id| store.mass[store.slot_of_id[id] as usize])
-            .to_vec()
+        [3usize, 7].map(|id| store.mass[store.slot_of_id[id] as usize])
     };
     sim.world.run_schedule(NeighbourSearch);
     let store = sim.world.resource::<ParticleStore>();
