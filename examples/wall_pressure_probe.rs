@@ -57,7 +57,7 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let scene_path = args.get(1).map_or("scenes/case1.ron", String::as_str);
     let height: Real = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(0.1);
-    let end: Real = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1.0);
+    let end: f64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1.0);
     let loaded = match slosh_ecs::scene::load(std::path::Path::new(scene_path), &[]) {
         Ok(l) => l,
         Err(e) => {

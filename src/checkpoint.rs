@@ -19,7 +19,7 @@
 
 use crate::clock::SimClock;
 use crate::diagnostics::RunStatus;
-use crate::math::{Real, Vec2};
+use crate::math::{Real, Vec2, wide};
 use crate::neighbours::NeighbourGrid;
 use crate::output::OutputClock;
 use crate::particles::{Density, ParticleId, ParticleStore, Phase, Position, Pressure, Velocity};
@@ -50,7 +50,7 @@ pub struct Checkpoint {
     /// Steps completed.
     pub step: u64,
     /// Simulated time \[s\].
-    pub time: Real,
+    pub time: f64,
     output_frames: u64,
     wall_reflections: u64,
     particles: Vec<Saved>,
@@ -198,17 +198,17 @@ impl Checkpoint {
         b.extend_from_slice(&(self.particles.len() as u64).to_le_bytes());
         for s in &self.particles {
             for v in [s.pos.x, s.pos.y, s.vel.x, s.vel.y, s.rho, s.pressure] {
-                b.extend_from_slice(&v.to_le_bytes());
+                b.extend_from_slice(&wide(v).to_le_bytes());
             }
             b.push(s.phase as u8);
         }
         b.extend_from_slice(&(self.grid.len() as u64).to_le_bytes());
         for (binned, gathered) in &self.grid {
             for v in [binned.x, binned.y, gathered.x, gathered.y] {
-                b.extend_from_slice(&v.to_le_bytes());
+                b.extend_from_slice(&wide(v).to_le_bytes());
             }
         }
-        b.extend_from_slice(&self.skin.to_le_bytes());
+        b.extend_from_slice(&wide(self.skin).to_le_bytes());
         b
     }
 
@@ -263,7 +263,7 @@ impl Checkpoint {
         let n = r.u64()? as usize;
         let mut particles = Vec::with_capacity(n.min(payload.len() / 49));
         for _ in 0..n {
-            let v: Vec<Real> = (0..6).map(|_| r.f64()).collect::<Result<_, _>>()?;
+            let v: Vec<Real> = (0..6).map(|_| r.real()).collect::<Result<_, _>>()?;
             let phase = match r.take(1)?[0] {
                 0 => Phase::Interior,
                 1 => Phase::FreeSurface,
@@ -284,11 +284,11 @@ impl Checkpoint {
                 return Err(format!("corrupt: grid state for {m} of {n} particles"));
             }
             for _ in 0..m {
-                let v: Vec<Real> = (0..4).map(|_| r.f64()).collect::<Result<_, _>>()?;
+                let v: Vec<Real> = (0..4).map(|_| r.real()).collect::<Result<_, _>>()?;
                 grid.push((Vec2::new(v[0], v[1]), Vec2::new(v[2], v[3])));
             }
         }
-        let skin = if version >= 3 { r.f64()? } else { 0.0 };
+        let skin = if version >= 3 { r.real()? } else { 0.0 };
         Ok(Self {
             scene_text,
             step,
@@ -320,5 +320,11 @@ impl<'a> Reader<'a> {
     }
     fn f64(&mut self) -> Result<f64, String> {
         Ok(f64::from_le_bytes(self.take(8)?.try_into().unwrap()))
+    }
+
+    /// A particle quantity: stored as `f64` whatever [`Real`] is, so checkpoints are
+    /// readable across precisions.
+    fn real(&mut self) -> Result<Real, String> {
+        Ok(self.f64()? as Real)
     }
 }

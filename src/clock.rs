@@ -1,6 +1,5 @@
 //! Simulated time: the step counter, Δt, and which evaluation of the step is running.
 
-use crate::math::Real;
 use bevy_ecs::prelude::*;
 
 /// Which of the two evaluations of the predictor-corrector step is running.
@@ -17,9 +16,9 @@ pub enum Stage {
 #[derive(Resource, Clone, Debug)]
 pub struct SimClock {
     /// Time at the start of the current step \[s\].
-    pub time: Real,
+    pub time: f64,
     /// Fixed time step Δt \[s\].
-    pub dt: Real,
+    pub dt: f64,
     /// Steps completed so far.
     pub step: u64,
     /// The evaluation now running.
@@ -30,7 +29,7 @@ pub struct SimClock {
 
 impl SimClock {
     /// A clock at t = 0 with step Δt.
-    pub fn new(dt: Real) -> Self {
+    pub fn new(dt: f64) -> Self {
         Self {
             time: 0.0,
             dt,
@@ -41,7 +40,7 @@ impl SimClock {
     }
 
     /// Time of the evaluation now running: tⁿ for the predictor, tⁿ + Δt/2 for the corrector.
-    pub fn stage_time(&self) -> Real {
+    pub fn stage_time(&self) -> f64 {
         match self.stage {
             Stage::Predictor => self.time,
             Stage::Corrector => self.time + 0.5 * self.dt,

@@ -36,7 +36,7 @@ pub struct Diagnosis {
     /// Steps completed when the failure was found.
     pub step: u64,
     /// Simulated time \[s\].
-    pub time: Real,
+    pub time: f64,
     /// The particle id, where one particle is to blame.
     pub particle: Option<u32>,
     /// The failing quantity and its value.
@@ -79,7 +79,7 @@ pub fn check_state(
     if status.failure.is_some() {
         return;
     }
-    let bound = scene.0.scheme.density_bound;
+    let bound = scene.0.scheme.density_bound as Real;
     let max_move = 0.5 * grid.skin;
     let shifts = apd.as_ref().map_or(&[][..], |a| a.shifts());
     let shifts = if shifts.len() == store.len() {

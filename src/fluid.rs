@@ -26,12 +26,12 @@ impl Fluid {
     /// The constants of a scene.
     pub fn from_scene(scene: &Scene) -> Self {
         Self {
-            rest_density: scene.fluid.density,
-            sound_speed: scene.scheme.sound_speed,
-            gamma: scene.scheme.gamma,
-            gravity: scene.scheme.gravity,
-            spacing: scene.fluid.spacing,
-            kernel: QuinticKernel::new(scene.smoothing_length()),
+            rest_density: scene.fluid.density as Real,
+            sound_speed: scene.scheme.sound_speed as Real,
+            gamma: scene.scheme.gamma as Real,
+            gravity: scene.scheme.gravity as Real,
+            spacing: scene.fluid.spacing as Real,
+            kernel: QuinticKernel::new(scene.smoothing_length() as Real),
         }
     }
 

@@ -4,8 +4,8 @@
 //! 1 ≤ q < 2, only (3−q)⁵ for 2 ≤ q < 3, zero beyond; q = r/h and, in 2D,
 //! σ = 7/(478 π h²) (the paper's kernel, after Shadloo et al. 2011).
 
+use crate::math::PI;
 use crate::math::{Real, Vec2};
-use std::f64::consts::PI;
 
 /// The quintic kernel for one smoothing length `h`, with its constants precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -5,6 +5,7 @@
 use crate::clock::{SimClock, Stage};
 use crate::diagnostics::{self, Diagnosis, RunStatus};
 use crate::fluid::Fluid;
+use crate::math::Real;
 use crate::neighbours::NeighbourGrid;
 use crate::particles::{FluidLattice, GhostParticles, ParticleStore, spawn_fluid, sync};
 use crate::scene::Scene;
@@ -51,8 +52,8 @@ impl Simulation {
         let mut world = World::new();
         let fluid = Fluid::from_scene(scene);
         let tank = Tank {
-            length: scene.tank.length,
-            height: scene.tank.height,
+            length: scene.tank.length as Real,
+            height: scene.tank.height as Real,
         };
         let lattice = FluidLattice::from_scene(scene);
         world.insert_resource(SceneResource(scene.clone()));
@@ -193,22 +194,11 @@ impl Simulation {
     pub fn state_hash(&mut self) -> u64 {
         use crate::particles::{Density, ParticleId, Position, Velocity};
         use std::hash::{Hash, Hasher};
-        let mut rows: Vec<(u32, [u64; 5])> = self
+        let mut rows: Vec<(u32, [_; 5])> = self
             .world
             .query::<(&ParticleId, &Position, &Velocity, &Density)>()
             .iter(&self.world)
-            .map(|(id, p, v, r)| {
-                (
-                    id.0,
-                    [
-                        p.0.x.to_bits(),
-                        p.0.y.to_bits(),
-                        v.0.x.to_bits(),
-                        v.0.y.to_bits(),
-                        r.0.to_bits(),
-                    ],
-                )
-            })
+            .map(|(id, p, v, r)| (id.0, [p.0.x, p.0.y, v.0.x, v.0.y, r.0].map(Real::to_bits)))
             .collect();
         rows.sort_unstable_by_key(|r| r.0);
         let mut hasher = std::collections::hash_map::DefaultHasher::new();

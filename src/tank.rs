@@ -126,9 +126,9 @@ impl Tank {
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
 pub struct TankKinematics {
     /// Displacement x_T \[m\].
-    pub displacement: Real,
+    pub displacement: f64,
     /// Velocity ẋ_T [m/s].
-    pub velocity: Real,
+    pub velocity: f64,
     /// Acceleration ẍ_T [m/s²].
-    pub acceleration: Real,
+    pub acceleration: f64,
 }

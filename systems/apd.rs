@@ -140,7 +140,7 @@ pub fn apd(
 ) {
     let kernel = fluid.kernel;
     let params = &mut *params;
-    let scale = params.beta * clock.dt;
+    let scale = params.beta * clock.dt as Real;
     let u_max = match params.velocity {
         ApdVelocity::Global => store
             .vel
@@ -191,7 +191,7 @@ pub fn apd(
             if phase[i] != Phase::Interior || s.count == 0 {
                 return;
             }
-            let r0 = s.dist / Real::from(s.count);
+            let r0 = s.dist / s.count as Real;
             let u_c = if local {
                 if s.w > 0.0 {
                     (s.du / s.w).length()

@@ -22,7 +22,7 @@ pub fn body_force(
     fluid: Res<crate::fluid::Fluid>,
     tank: Res<TankKinematics>,
 ) {
-    let f = Vec2::new(-tank.acceleration, -fluid.gravity);
+    let f = Vec2::new(-tank.acceleration as Real, -fluid.gravity);
     for a in &mut store.acc {
         *a += f;
     }

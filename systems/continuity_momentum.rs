@@ -39,8 +39,8 @@ impl Plugin for ContinuityMomentumPlugin {
             theta: 0.05,
         });
         sim.insert_resource(Viscosity {
-            alpha: v.alpha,
-            theta: v.theta,
+            alpha: v.alpha as Real,
+            theta: v.theta as Real,
         });
         sim.insert_resource(RateSums::default());
         sim.add_systems(Evaluation, continuity_momentum.in_set(EvalSet::Rates));

@@ -9,7 +9,7 @@
 //! Probes read the components: they are ordinary ECS systems.
 
 use crate::fluid::Fluid;
-use crate::math::Real;
+use crate::math::wide;
 use crate::particles::{Phase, Position};
 use crate::prelude::*;
 use crate::scene::ProbeSpec;
@@ -20,14 +20,14 @@ pub struct ElevationProbePlugin {
     /// The probes.
     pub probes: Vec<ProbeSpec>,
     /// Still-water level the elevation is measured from \[m\].
-    pub still_level: Real,
+    pub still_level: f64,
 }
 
 /// One probe's latest reading.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ProbeReading {
     /// Elevation above the still-water level \[m\].
-    pub elevation: Real,
+    pub elevation: f64,
     /// Free-surface particles averaged.
     pub surface_particles: u32,
 }
@@ -38,7 +38,7 @@ pub struct ProbeReadings {
     /// Probe definitions.
     pub probes: Vec<ProbeSpec>,
     /// Still-water level \[m\].
-    pub still_level: Real,
+    pub still_level: f64,
     /// Latest readings, one per probe, in the order of `probes`.
     pub readings: Vec<ProbeReading>,
 }
@@ -65,23 +65,24 @@ pub fn read_elevation_probes(
     for spec in &probes.probes {
         let half = 0.5 * spec.width;
         let (mut sum, mut count) = (0.0, 0u32);
-        let mut highest = Real::NEG_INFINITY;
+        let mut highest = f64::NEG_INFINITY;
         for (pos, phase) in &particles {
-            if (pos.0.x - spec.x).abs() <= half {
-                highest = highest.max(pos.0.y);
+            let (x, z) = (wide(pos.0.x), wide(pos.0.y));
+            if (x - spec.x).abs() <= half {
+                highest = highest.max(z);
                 if *phase == Phase::FreeSurface {
-                    sum += pos.0.y;
+                    sum += z;
                     count += 1;
                 }
             }
         }
         let centre = if count > 0 {
-            sum / Real::from(count)
+            sum / f64::from(count)
         } else {
             highest
         };
         let elevation = if centre.is_finite() {
-            centre + spec.surface_offset * fluid.spacing - probes.still_level
+            centre + spec.surface_offset * wide(fluid.spacing) - probes.still_level
         } else {
             -probes.still_level
         };

@@ -44,6 +44,7 @@ pub use tank_motion::SwayMotionPlugin;
 pub use vxsph::VxsphPlugin;
 
 use crate::Plugin;
+use crate::math::Real;
 use crate::scene::{DensityCorrection, Motion, Scene, SurfacePressure};
 
 /// The stock plugins a scene switches on, in build order.
@@ -87,13 +88,15 @@ pub fn plugins_for(scene: &Scene) -> Vec<Box<dyn Plugin>> {
         plugins.push(Box::new(ShepardFilterPlugin { every }));
     }
     if let Some(v) = s.vxsph {
-        plugins.push(Box::new(VxsphPlugin { epsilon: v.epsilon }));
+        plugins.push(Box::new(VxsphPlugin {
+            epsilon: v.epsilon as Real,
+        }));
     }
     if let Some(sh) = s.shifting {
         plugins.push(Box::new(ApdPlugin {
             velocity: sh.velocity,
-            beta: sh.beta,
-            max_shift: sh.max_shift * scene.fluid.spacing,
+            beta: sh.beta as Real,
+            max_shift: (sh.max_shift * scene.fluid.spacing) as Real,
         }));
     }
     if !scene.probes.is_empty() {

@@ -42,7 +42,7 @@ pub fn predict(
     mut start: ResMut<StepStart>,
     clock: Res<SimClock>,
 ) {
-    let half = 0.5 * clock.dt;
+    let half = (0.5 * clock.dt) as Real;
     let start = &mut *start;
     start.pos.clone_from(&store.pos);
     start.vel.clone_from(&store.vel);
@@ -69,7 +69,7 @@ pub fn predict(
 
 /// The corrector and the final extrapolation to tⁿ⁺¹.
 pub fn correct(mut store: ResMut<ParticleStore>, start: Res<StepStart>, clock: Res<SimClock>) {
-    let dt = clock.dt;
+    let dt = clock.dt as Real;
     let ParticleStore {
         pos,
         vel,

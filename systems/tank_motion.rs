@@ -5,34 +5,33 @@
 //! relative to the tank, i.e. moving rigidly with the tank's initial velocity Aω cos φ.
 
 use crate::clock::SimClock;
-use crate::math::Real;
 use crate::prelude::*;
 use crate::schedule::{Evaluation, Step};
 
 /// Sways the tank.
 pub struct SwayMotionPlugin {
     /// Amplitude A \[m\].
-    pub amplitude: Real,
+    pub amplitude: f64,
     /// Angular frequency ω [rad/s].
-    pub frequency: Real,
+    pub frequency: f64,
     /// Phase φ \[rad\].
-    pub phase: Real,
+    pub phase: f64,
 }
 
 /// The sway parameters, as a resource.
 #[derive(Resource, Clone, Copy, Debug)]
 pub struct Sway {
     /// Amplitude A \[m\].
-    pub amplitude: Real,
+    pub amplitude: f64,
     /// Angular frequency ω [rad/s].
-    pub frequency: Real,
+    pub frequency: f64,
     /// Phase φ \[rad\].
-    pub phase: Real,
+    pub phase: f64,
 }
 
 impl Sway {
     /// Displacement, velocity and acceleration at time t.
-    pub fn at(&self, t: Real) -> TankKinematics {
+    pub fn at(&self, t: f64) -> TankKinematics {
         let (a, w) = (self.amplitude, self.frequency);
         let arg = w * t + self.phase;
         TankKinematics {

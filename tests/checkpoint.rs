@@ -20,7 +20,7 @@ fn resumed_run_with_a_widened_skin_is_bitwise_identical() {
 /// Runs 300 steps straight and resumed from a checkpoint taken at a step that keeps the
 /// neighbour lists, with the skin set to `skin_factor` times the starting one (the run does
 /// not narrow it back: the jump margin alone keeps it above a sixteenth of the move).
-fn resumed_run_matches(skin_factor: f64, dir: &str) {
+fn resumed_run_matches(skin_factor: Real, dir: &str) {
     let scene = common::scene(
         "case1.ron",
         &["fluid.spacing=0.03", "scheme.time_step=4e-4"],
@@ -235,7 +235,10 @@ fn version_1_checkpoint_without_grid_state_still_resumes() {
     // The grid is rebuilt at the first step: the same flow, to round-off.
     let centre = |sim: &mut Simulation| {
         let mut q = sim.world.query::<&Position>();
-        let ps: Vec<_> = q.iter(&sim.world).map(|p| p.0).collect();
+        let ps: Vec<_> = q
+            .iter(&sim.world)
+            .map(|p| slosh_ecs::math::wide2(p.0))
+            .collect();
         ps.iter().copied().sum::<glam::DVec2>() / ps.len() as f64
     };
     let (a, b) = (centre(&mut straight), centre(&mut resumed));

@@ -1,5 +1,6 @@
 //! A tank at rest stays at rest with the hydrostatic pressure p = ρ₀ g (D − z).
 
+use slosh_ecs::math::wide;
 use slosh_ecs::prelude::*;
 
 mod common;
@@ -33,12 +34,13 @@ fn hydrostatic(surface_pressure: &str) -> (f64, f64, f64) {
     let (mut err2, mut ref2) = (0.0, 0.0);
     let mut bottom = Vec::new();
     for (pos, p, phase) in query.iter(&sim.world) {
+        let (z, p) = (wide(pos.0.y), wide(p.0));
         if *phase == Phase::Interior {
-            let exact = 1000.0 * g * (depth - pos.0.y);
-            err2 += (p.0 - exact).powi(2);
+            let exact = 1000.0 * g * (depth - z);
+            err2 += (p - exact).powi(2);
             ref2 += exact * exact;
-            if pos.0.y < 0.02 {
-                bottom.push(p.0 / exact);
+            if z < 0.02 {
+                bottom.push(p / exact);
             }
         }
     }

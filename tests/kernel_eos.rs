@@ -2,7 +2,7 @@
 
 use slosh_ecs::fluid::Fluid;
 use slosh_ecs::kernel::QuinticKernel;
-use slosh_ecs::math::Vec2;
+use slosh_ecs::math::{Real, Vec2, wide};
 
 mod common;
 
@@ -10,9 +10,10 @@ mod common;
 fn kernel_integrates_to_one_in_2d() {
     for h in [0.0133, 0.05, 1.0] {
         let k = QuinticKernel::new(h);
-        // ∫ W dA = ∫ 2π r W(r) dr over [0, 3h], by Simpson's rule.
+        // ∫ W dA = ∫ 2π r W(r) dr over [0, 3h], by Simpson's rule, summed in f64 so that
+        // only the kernel's own rounding (one ulp of `Real`) enters.
         let n = 3000;
-        let dr = k.support() / n as f64;
+        let dr = wide(k.support()) / n as f64;
         let mut sum = 0.0;
         for i in 0..=n {
             let r = i as f64 * dr;
@@ -23,10 +24,10 @@ fn kernel_integrates_to_one_in_2d() {
             } else {
                 2.0
             };
-            sum += w * 2.0 * std::f64::consts::PI * r * k.value(r);
+            sum += w * 2.0 * std::f64::consts::PI * r * wide(k.value(r as Real));
         }
         let integral = sum * dr / 3.0;
-        assert!((integral - 1.0).abs() < 1e-9, "h = {h}: ∫W = {integral}");
+        assert!((integral - 1.0).abs() < 1e-6, "h = {h}: ∫W = {integral}");
     }
 }
 
@@ -38,28 +39,42 @@ fn kernel_is_smooth_and_compact() {
     assert_eq!(k.derivative(0.3), 0.0);
     // Continuous at the joints q = 1 and q = 2.
     for q in [1.0, 2.0] {
-        let (a, b) = (k.value(0.1 * q - 1e-9), k.value(0.1 * q + 1e-9));
-        assert!((a - b).abs() < 1e-6 * k.value(0.0));
+        // Either side of the joint by 1e-6 m: the values differ by the slope times the
+        // gap and the rounding, not by a jump.
+        let (a, b) = (k.value(0.1 * q - 1e-6), k.value(0.1 * q + 1e-6));
+        let slope = k.derivative(0.1 * q).abs();
+        assert!(
+            (a - b).abs() < 3e-6 * slope + 1e-5 * k.value(0.0),
+            "q = {q}: {a} {b}"
+        );
     }
     // W(0) = σ (3⁵ − 6·2⁵ + 15) = 66σ.
     let sigma = 7.0 / (478.0 * std::f64::consts::PI * 0.01);
-    assert!((k.value(0.0) - 66.0 * sigma).abs() < 1e-9 * k.value(0.0));
+    assert!((wide(k.value(0.0)) - 66.0 * sigma).abs() < 1e-6 * 66.0 * sigma);
 }
 
 #[test]
 fn kernel_derivative_matches_finite_differences() {
     let k = QuinticKernel::new(0.02);
     for i in 1..59 {
-        let r = i as f64 * 0.001;
+        // The difference quotient in f64 of the kernel written out in f64, against the
+        // engine's derivative (a step small enough for f64 would drown in `Real`'s rounding).
+        let r = i as Real * 0.001;
         let e = 1e-7;
-        let fd = (k.value(r + e) - k.value(r - e)) / (2.0 * e);
+        let value = |r: f64| {
+            let (q, sigma) = (r / 0.02, 7.0 / (478.0 * std::f64::consts::PI * 0.0004));
+            let t = |a: f64| (a - q).max(0.0).powi(5);
+            sigma * (t(3.0) - 6.0 * t(2.0) + 15.0 * t(1.0))
+        };
+        let fd = (value(wide(r) + e) - value(wide(r) - e)) / (2.0 * e);
+        let derivative = wide(k.derivative(r));
         assert!(
-            (fd - k.derivative(r)).abs() < 1e-5 * k.derivative(0.02).abs(),
+            (fd - derivative).abs() < 1e-5 * wide(k.derivative(0.02)).abs(),
             "r = {r}: {fd} vs {}",
             k.derivative(r)
         );
         let grad = k.gradient(Vec2::new(0.6 * r, 0.8 * r), r);
-        assert!((grad.length() - k.derivative(r).abs()).abs() < 1e-9 * grad.length().max(1.0));
+        assert!((grad.length() - k.derivative(r).abs()).abs() < 1e-6 * grad.length().max(1.0));
     }
 }
 
@@ -72,11 +87,11 @@ fn lattice_sums_reproduce_a_constant_and_a_linear_gradient() {
     let (mut sum, mut moment) = (0.0, 0.0);
     for i in -5..=5 {
         for j in -5..=5 {
-            let r_ij = Vec2::new(-(i as f64) * dx, -(j as f64) * dx);
+            let r_ij = Vec2::new(-(i as Real) * dx, -(j as Real) * dx);
             let r = r_ij.length();
             sum += k.value(r) * dx * dx;
             if r > 0.0 {
-                moment += (i as f64 * dx) * k.gradient(r_ij, r).x * dx * dx;
+                moment += (i as Real * dx) * k.gradient(r_ij, r).x * dx * dx;
             }
         }
     }
@@ -84,18 +99,30 @@ fn lattice_sums_reproduce_a_constant_and_a_linear_gradient() {
     assert!((moment - 1.0).abs() < 2e-3, "Σ x ∂W/∂x ΔV = {moment}");
 }
 
+/// The pressure resolution of the stored density: one rounding unit of ρ/ρ₀ moves p by
+/// B·γ·ε (0.1 Pa for Case 1 in f32), so the closed forms are compared to a few of those.
+fn pressure_resolution(b: f64, gamma: f64) -> f64 {
+    4.0 * b * gamma * wide(Real::EPSILON)
+}
+
 #[test]
 fn tait_equation_of_state() {
     let scene = common::scene("case1.ron", &[]);
     let f = Fluid::from_scene(&scene);
     let b = 1000.0 * 40.0 * 40.0 / 7.0;
-    assert!((f.pressure(1000.0)).abs() < 1e-9);
-    assert!((f.pressure(1010.0) - b * (1.01f64.powi(7) - 1.0)).abs() < 1e-6);
+    let dp = pressure_resolution(b, 7.0);
+    assert!(wide(f.pressure(1000.0)).abs() < 1e-9);
+    assert!((wide(f.pressure(1010.0)) - b * (1.01f64.powi(7) - 1.0)).abs() < dp);
     for p in [0.0, 100.0, 2943.0, 1e5] {
-        assert!((f.pressure(f.density_at_pressure(p)) - p).abs() < 1e-6 * p.max(1.0));
+        let back = wide(f.pressure(f.density_at_pressure(p as Real)));
+        assert!(
+            (back - p).abs() < dp.max(1e-6 * p),
+            "{p} Pa came back as {back}"
+        );
     }
-    assert!((f.local_sound_speed(1000.0) - 40.0).abs() < 1e-12);
-    assert!((f.local_sound_speed(1010.0) - 40.0 * 1.01f64.powi(3)).abs() < 1e-9);
+    let c = |rho: Real| wide(f.local_sound_speed(rho));
+    assert!((c(1000.0) - 40.0).abs() < 1e-12);
+    assert!((c(1010.0) - 40.0 * 1.01f64.powi(3)).abs() < 1e-5);
 }
 
 #[test]
@@ -104,10 +131,16 @@ fn tait_equation_of_state_with_a_fractional_exponent() {
     let scene = common::scene("case1.ron", &["scheme.gamma=7.5"]);
     let f = Fluid::from_scene(&scene);
     let b = 1000.0 * 40.0 * 40.0 / 7.5;
-    assert!((f.pressure(1010.0) - b * (1.01f64.powf(7.5) - 1.0)).abs() < 1e-6);
-    assert!((f.local_sound_speed(1010.0) - 40.0 * 1.01f64.powf(3.25)).abs() < 1e-9);
+    let dp = pressure_resolution(b, 7.5);
+    assert!((wide(f.pressure(1010.0)) - b * (1.01f64.powf(7.5) - 1.0)).abs() < dp);
+    let c = wide(f.local_sound_speed(1010.0));
+    assert!((c - 40.0 * 1.01f64.powf(3.25)).abs() < 1e-5);
     for p in [100.0, 2943.0] {
-        assert!((f.pressure(f.density_at_pressure(p)) - p).abs() < 1e-6 * p);
+        let back = wide(f.pressure(f.density_at_pressure(p as Real)));
+        assert!(
+            (back - p).abs() < dp.max(1e-6 * p),
+            "{p} Pa came back as {back}"
+        );
     }
 }
 
@@ -120,7 +153,7 @@ fn whole_number_exponents_round_the_same_in_every_build() {
     let f = Fluid::from_scene(&scene);
     let b = f.stiffness();
     for rho in [999.3, 1000.7, 1013.9, 1042.1] {
-        let x: f64 = rho / 1000.0;
+        let x: Real = rho / 1000.0;
         let x2 = x * x;
         let x4 = x2 * x2;
         assert_eq!(f.pressure(rho), b * (x * x2 * x4 - 1.0));

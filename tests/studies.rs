@@ -71,11 +71,19 @@ fn quick_stability_study() {
     assert_eq!(traces.lines().count(), samples + 1);
     let paper = by("paper scheme");
     assert_eq!(paper.mode, "stable", "{paper:?}");
-    // Past the CFL limit and with c₀ far too low the engine itself stops the run.
-    for label in ["Δt × 3", "c₀ = 10"] {
-        let o = by(label);
-        assert!(o.diagnosis.is_some(), "{label} was not stopped: {}", o.mode);
-    }
+    // Past the CFL limit the engine itself stops the run.
+    let cfl = by("Δt × 3");
+    assert!(
+        cfl.diagnosis.is_some(),
+        "Δt × 3 was not stopped: {}",
+        cfl.mode
+    );
+    // With c₀ far too low the run fails before the end, by whichever criterion comes first:
+    // its density deviation ends near the engine's bound of 0.1 (0.103 at 4.56 s with f64
+    // particle storage, stopped by the engine; 0.094 with f32, where the pressure noise
+    // crosses its criterion at 2.5 s first).
+    let c0 = by("c₀ = 10");
+    assert!(c0.failed_at.is_some(), "c₀ = 10 did not fail: {}", c0.mode);
     // Without shifting the particles clump well before the end.
     let no_shift = by("no shifting");
     assert!(

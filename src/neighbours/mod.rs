@@ -560,6 +560,9 @@ mod tests {
         sums
     }
 
+    /// Two orders of summing the same ~50 terms of size ≲ 0.1 agree to this.
+    const ROUND_OFF: Real = 64.0 * Real::EPSILON;
+
     #[test]
     fn symmetric_pairs_give_every_particle_the_sums_of_its_own_neighbours() {
         let (grid, pos, ghosts) = cloud(60, 20, None);
@@ -588,11 +591,11 @@ mod tests {
             );
             assert_eq!(s.count, direct.count, "slot {i}");
             assert!(
-                (s.odd - direct.odd).length() < 1e-14,
+                (s.odd - direct.odd).length() < ROUND_OFF,
                 "slot {i}: {s:?} {direct:?}"
             );
             assert!(
-                (s.even - direct.even).abs() < 1e-14,
+                (s.even - direct.even).abs() < ROUND_OFF,
                 "slot {i}: {s:?} {direct:?}"
             );
         }
@@ -644,8 +647,8 @@ mod tests {
         {
             let n = by_position[&key(p)];
             assert_eq!(s.count, n.count, "at {p}");
-            assert!((s.odd - n.odd).length() < 1e-14, "at {p}: {s:?} {n:?}");
-            assert!((s.even - n.even).abs() < 1e-14, "at {p}: {s:?} {n:?}");
+            assert!((s.odd - n.odd).length() < ROUND_OFF, "at {p}: {s:?} {n:?}");
+            assert!((s.even - n.even).abs() < ROUND_OFF, "at {p}: {s:?} {n:?}");
         }
     }
 
@@ -663,7 +666,7 @@ mod tests {
         for threads in [2, 3, 7] {
             assert!(
                 one.iter().zip(on(threads)).all(|(a, b)| a.count == b.count
-                    && a.odd.to_array().map(f64::to_bits) == b.odd.to_array().map(f64::to_bits)
+                    && a.odd.to_array().map(Real::to_bits) == b.odd.to_array().map(Real::to_bits)
                     && a.even.to_bits() == b.even.to_bits()),
                 "{threads} threads differ from one"
             );

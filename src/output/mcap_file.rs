@@ -20,7 +20,7 @@
 use super::{OutputClock, RunStats, output_due};
 use crate::clock::SimClock;
 use crate::fluid::Fluid;
-use crate::math::Real;
+use crate::math::{Real, wide};
 use crate::particles::{
     Density, GhostParticles, ParticleId, ParticleStore, Phase, Position, Pressure, Velocity,
 };
@@ -282,7 +282,11 @@ fn timestamp(log_time: u64) -> foxglove::messages::Timestamp {
 
 /// The tank outline as one closed line in the tank frame (x horizontal, y vertical).
 fn tank_outline(tank: &Tank, stamp: foxglove::messages::Timestamp) -> SceneUpdate {
-    let corner = |x: Real, y: Real| Point3 { x, y, z: 0.0 };
+    let corner = |x: Real, y: Real| Point3 {
+        x: wide(x),
+        y: wide(y),
+        z: 0.0,
+    };
     let (l, r, h) = (tank.left(), tank.right(), tank.height);
     SceneUpdate {
         deletions: Vec::new(),
@@ -310,7 +314,7 @@ fn tank_outline(tank: &Tank, stamp: foxglove::messages::Timestamp) -> SceneUpdat
     }
 }
 
-fn nanos(t: Real) -> u64 {
+fn nanos(t: f64) -> u64 {
     (t.max(0.0) * 1e9).round() as u64
 }
 

@@ -11,22 +11,21 @@ pub use mcap_file::{McapOutputPlugin, RunMetadata, close_output};
 pub use stats::RunStats;
 
 use crate::clock::SimClock;
-use crate::math::Real;
 use bevy_ecs::prelude::*;
 
 /// When the next output is due.
 #[derive(Resource, Clone, Debug)]
 pub struct OutputClock {
     /// Output period \[s\].
-    pub period: Real,
+    pub period: f64,
     /// Outputs written so far.
     pub frames: u64,
 }
 
 impl OutputClock {
     /// Time of the next output \[s\].
-    pub fn next_time(&self) -> Real {
-        self.frames as Real * self.period
+    pub fn next_time(&self) -> f64 {
+        self.frames as f64 * self.period
     }
 }
 

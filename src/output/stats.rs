@@ -2,7 +2,7 @@
 
 use crate::clock::SimClock;
 use crate::fluid::Fluid;
-use crate::math::Real;
+use crate::math::{wide, wide2};
 use crate::particles::{ParticleStore, Phase};
 use crate::tank::Tank;
 use serde::Serialize;
@@ -11,11 +11,11 @@ use serde::Serialize;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct RunStats {
     /// Simulated time \[s\].
-    pub time: Real,
+    pub time: f64,
     /// Steps completed.
     pub step: u64,
     /// Time step \[s\].
-    pub dt: Real,
+    pub dt: f64,
     /// Fluid particle count.
     pub particles: u64,
     /// Ghost particle count.
@@ -23,20 +23,20 @@ pub struct RunStats {
     /// Free-surface particle count.
     pub free_surface_particles: u64,
     /// Fluid volume Σ mᵢ/ρᵢ [m² per metre of breadth].
-    pub volume: Real,
+    pub volume: f64,
     /// Settled-level estimate: volume / tank width \[m\].
-    pub settled_level: Real,
+    pub settled_level: f64,
     /// Kinetic energy Σ ½ mᵢ|uᵢ|², tank frame [J/m].
-    pub kinetic_energy: Real,
+    pub kinetic_energy: f64,
     /// Potential energy Σ mᵢ g zᵢ [J/m].
-    pub potential_energy: Real,
+    pub potential_energy: f64,
     /// max |ρᵢ/ρ₀ − 1|.
-    pub max_density_deviation: Real,
+    pub max_density_deviation: f64,
     /// Horizontal centre of mass, tank frame \[m\]: its oscillation is the sloshing mode's,
     /// and M ẍ_cm the horizontal sloshing force.
-    pub centre_of_mass_x: Real,
+    pub centre_of_mass_x: f64,
     /// Vertical centre of mass \[m\].
-    pub centre_of_mass_z: Real,
+    pub centre_of_mass_z: f64,
     /// Particles reflected back from a wall since the start (free-slip contact).
     pub wall_reflections: u64,
 }
@@ -62,22 +62,24 @@ impl RunStats {
             ..Self::default()
         };
         let mut total_mass = 0.0;
-        let mut moment = crate::math::Vec2::ZERO;
+        let mut moment = glam::DVec2::ZERO;
+        let (gravity, rest_density) = (wide(fluid.gravity), wide(fluid.rest_density));
         for k in 0..store.len() {
-            let (m, rho) = (store.mass[k], store.rho[k]);
+            let (m, rho) = (wide(store.mass[k]), wide(store.rho[k]));
+            let (pos, vel) = (wide2(store.pos[k]), wide2(store.vel[k]));
             total_mass += m;
-            moment += store.pos[k] * m;
+            moment += pos * m;
             s.volume += m / rho;
-            s.kinetic_energy += 0.5 * m * store.vel[k].length_squared();
-            s.potential_energy += m * fluid.gravity * store.pos[k].y;
+            s.kinetic_energy += 0.5 * m * vel.length_squared();
+            s.potential_energy += m * gravity * pos.y;
             s.max_density_deviation = s
                 .max_density_deviation
-                .max((rho / fluid.rest_density - 1.0).abs());
+                .max((rho / rest_density - 1.0).abs());
             if store.phase[k] == Phase::FreeSurface {
                 s.free_surface_particles += 1;
             }
         }
-        s.settled_level = s.volume / tank.length;
+        s.settled_level = s.volume / wide(tank.length);
         if total_mass > 0.0 {
             s.centre_of_mass_x = moment.x / total_mass;
             s.centre_of_mass_z = moment.y / total_mass;

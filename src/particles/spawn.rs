@@ -37,16 +37,16 @@ impl FluidLattice {
         };
         let nx = ((width / dx).round() as usize).max(1);
         let nz = ((base_height / dx).round() as usize).max(1);
-        let sx = width / nx as Real;
-        let sz = base_height / nz as Real;
+        let sx = width / nx as f64;
+        let sz = base_height / nz as f64;
         let left = -0.5 * l;
         let fluid = Fluid::from_scene(scene);
         let mut lattice = Self {
-            spacing: Vec2::new(sx, sz),
+            spacing: Vec2::new(sx as Real, sz as Real),
             ..Self::default()
         };
         for i in 0..nx {
-            let x = left + (i as Real + 0.5) * sx;
+            let x = left + (i as f64 + 0.5) * sx;
             let surface = match scene.fluid.body {
                 FluidBody::Layer {
                     depth,
@@ -56,12 +56,12 @@ impl FluidLattice {
             };
             let rows = (surface / sz).round().max(1.0) as usize;
             for k in 0..rows {
-                let z = (k as Real + 0.5) * sz;
-                let p = rho0 * fluid.gravity * (surface - z).max(0.0);
+                let z = (k as f64 + 0.5) * sz;
+                let p = (rho0 * scene.scheme.gravity * (surface - z).max(0.0)) as Real;
                 let rho = fluid.density_at_pressure(p);
-                lattice.pos.push(Vec2::new(x, z));
+                lattice.pos.push(Vec2::new(x as Real, z as Real));
                 lattice.rho.push(rho);
-                lattice.mass.push(rho * sx * sz);
+                lattice.mass.push(rho * sx as Real * sz as Real);
                 lattice.pressure.push(p);
             }
         }

@@ -3,7 +3,7 @@
 
 use super::{FluidBody, Motion, Scene, SceneError, locate, text::Location};
 use crate::kernel::QuinticKernel;
-use crate::math::Real;
+use crate::math::wide;
 use std::fmt;
 
 /// How bad a finding is.
@@ -61,17 +61,17 @@ impl fmt::Display for Finding {
 
 /// The most particles, or neighbour cells, a scene may need: 10⁸ (ids are 32-bit, and
 /// 10⁸ particles need about 80 GB).
-pub const MAX_ITEMS: Real = 1e8;
+pub const MAX_ITEMS: f64 = 1e8;
 
 /// Neighbour counts on a flat-surfaced square lattice with support `ratio`·3 spacings:
 /// (particles in the top row, particles in the interior), self excluded.
-pub fn lattice_neighbour_counts(smoothing_ratio: Real) -> (u32, u32) {
-    let reach = QuinticKernel::SUPPORT_RATIO * smoothing_ratio;
+pub fn lattice_neighbour_counts(smoothing_ratio: f64) -> (u32, u32) {
+    let reach = wide(QuinticKernel::SUPPORT_RATIO) * smoothing_ratio;
     let n = reach.ceil() as i32;
     let (mut top, mut interior) = (0, 0);
     for i in -n..=n {
         for j in -n..=n {
-            let r2 = Real::from(i * i + j * j);
+            let r2 = f64::from(i * i + j * j);
             if (i, j) != (0, 0) && r2 < reach * reach {
                 interior += 1;
                 if j <= 0 {
@@ -93,7 +93,7 @@ pub fn check(scene: &Scene) -> Vec<Finding> {
             message,
         })
     };
-    let positive = |v: Real| v.is_finite() && v > 0.0;
+    let positive = |v: f64| v.is_finite() && v > 0.0;
 
     let (l, hgt) = (scene.tank.length, scene.tank.height);
     if !positive(l) {
@@ -176,8 +176,8 @@ pub fn check(scene: &Scene) -> Vec<Finding> {
                 ),
             );
         } else if positive(s.smoothing_ratio) {
-            let cell = (1.0 + crate::neighbours::SKIN_FRACTION)
-                * QuinticKernel::SUPPORT_RATIO
+            let cell = (1.0 + wide(crate::neighbours::SKIN_FRACTION))
+                * wide(QuinticKernel::SUPPORT_RATIO)
                 * s.smoothing_ratio
                 * dx;
             let cells = (l / cell + 2.0) * (hgt / cell + 2.0);

@@ -20,7 +20,6 @@ pub use error::SceneError;
 pub use load::{LoadedScene, load, load_str};
 pub use text::{Location, locate, set_value};
 
-use crate::math::Real;
 use serde::{Deserialize, Serialize};
 
 /// A complete scene.
@@ -46,7 +45,7 @@ pub struct Scene {
     #[serde(default)]
     pub output: OutputSpec,
     /// Simulated end time \[s\].
-    pub end_time: Real,
+    pub end_time: f64,
 }
 
 /// The closed rectangular tank.
@@ -54,9 +53,9 @@ pub struct Scene {
 #[serde(deny_unknown_fields)]
 pub struct TankSpec {
     /// Width L between the side walls \[m\].
-    pub length: Real,
+    pub length: f64,
     /// Height H to the roof \[m\].
-    pub height: Real,
+    pub height: f64,
 }
 
 /// The fluid: its lattice spacing, reference density and initial body.
@@ -64,15 +63,15 @@ pub struct TankSpec {
 #[serde(deny_unknown_fields)]
 pub struct FluidSpec {
     /// Initial particle spacing Δx \[m\]; h, the particle count and the masses follow it.
-    pub spacing: Real,
+    pub spacing: f64,
     /// Reference density ρ₀ [kg/m³].
     #[serde(default = "default_density")]
-    pub density: Real,
+    pub density: f64,
     /// The initial shape of the fluid.
     pub body: FluidBody,
 }
 
-fn default_density() -> Real {
+fn default_density() -> f64 {
     1000.0
 }
 
@@ -84,17 +83,17 @@ pub enum FluidBody {
     /// first-mode initial surface D + a·cos(π s / L), s = distance from the left wall.
     Layer {
         /// Still-water depth D \[m\].
-        depth: Real,
+        depth: f64,
         /// Amplitude a of the first-mode initial surface \[m\]; 0 for a flat surface.
         #[serde(default)]
-        first_mode_amplitude: Real,
+        first_mode_amplitude: f64,
     },
     /// A rectangular column against the left wall (dam break).
     Column {
         /// Base width a \[m\].
-        width: Real,
+        width: f64,
         /// Height \[m\].
-        height: Real,
+        height: f64,
     },
 }
 
@@ -105,12 +104,12 @@ pub enum Motion {
     /// Horizontal sway x_T(t) = A sin(ωt + φ).
     Sway {
         /// Amplitude A \[m\].
-        amplitude: Real,
+        amplitude: f64,
         /// Angular frequency ω [rad/s].
-        frequency: Real,
+        frequency: f64,
         /// Phase φ \[rad\].
         #[serde(default)]
-        phase: Real,
+        phase: f64,
     },
 }
 
@@ -120,18 +119,18 @@ pub enum Motion {
 pub struct Scheme {
     /// h / Δx (paper: 1.33).
     #[serde(default = "default_smoothing_ratio")]
-    pub smoothing_ratio: Real,
+    pub smoothing_ratio: f64,
     /// Reference speed of sound c₀ [m/s] (paper: 40).
     #[serde(default = "default_sound_speed")]
-    pub sound_speed: Real,
+    pub sound_speed: f64,
     /// Tait exponent γ (paper: 7).
     #[serde(default = "default_gamma")]
-    pub gamma: Real,
+    pub gamma: f64,
     /// Gravitational acceleration g [m/s²].
     #[serde(default = "default_gravity")]
-    pub gravity: Real,
+    pub gravity: f64,
     /// Fixed time step Δt \[s\] (paper: 1.5e-4).
-    pub time_step: Real,
+    pub time_step: f64,
     /// How the wall ghosts' pressure follows from their sources'.
     #[serde(default)]
     pub wall_pressure: WallPressure,
@@ -154,22 +153,22 @@ pub struct Scheme {
     /// compressibility WCSPH is designed for; a wall impact legitimately compresses the
     /// impacting particles by the water-hammer u/c₀, about 0.1 at the c₀ = 10 u_max rule).
     #[serde(default = "default_density_bound")]
-    pub density_bound: Real,
+    pub density_bound: f64,
 }
 
-fn default_smoothing_ratio() -> Real {
+fn default_smoothing_ratio() -> f64 {
     1.33
 }
-fn default_sound_speed() -> Real {
+fn default_sound_speed() -> f64 {
     40.0
 }
-fn default_gamma() -> Real {
+fn default_gamma() -> f64 {
     7.0
 }
-fn default_gravity() -> Real {
+fn default_gravity() -> f64 {
     9.81
 }
-fn default_density_bound() -> Real {
+fn default_density_bound() -> f64 {
     0.2
 }
 
@@ -189,9 +188,9 @@ pub enum WallPressure {
 #[serde(deny_unknown_fields)]
 pub struct ArtificialViscosity {
     /// α (paper: 0.06).
-    pub alpha: Real,
+    pub alpha: f64,
     /// θ in the denominator r² + θh² (paper: 0.05).
-    pub theta: Real,
+    pub theta: f64,
 }
 
 /// Free-surface detection by neighbour count.
@@ -234,7 +233,7 @@ pub enum DensityCorrection {
 pub struct Vxsph {
     /// ε in uᵢ ← uᵢ + ε Σ (mⱼ/ρ̄ᵢⱼ)(uⱼ − uᵢ)Wᵢⱼ, applied every step (the scenes use 0.02; see
     /// `docs/scheme.md` for the damping measured against ε).
-    pub epsilon: Real,
+    pub epsilon: f64,
 }
 
 /// The APD velocity coefficient of Eq. 10.
@@ -253,14 +252,14 @@ pub struct Shifting {
     /// Which velocity scales the displacement.
     pub velocity: ApdVelocity,
     /// β of Eq. 10 (0.01–0.05 with the global speed; the local form needs none, so 1).
-    pub beta: Real,
+    pub beta: f64,
     /// Largest displacement per step, as a fraction of Δx (not in the paper: a safety bound
     /// against the 1/r² term where neighbours crowd; 0 for none).
     #[serde(default = "default_max_shift")]
-    pub max_shift: Real,
+    pub max_shift: f64,
 }
 
-fn default_max_shift() -> Real {
+fn default_max_shift() -> f64 {
     0.05
 }
 
@@ -271,20 +270,20 @@ pub struct ProbeSpec {
     /// Name; the probe is logged on `/probes/<name>`.
     pub name: String,
     /// Probe centre x \[m\], tank frame (centre at 0).
-    pub x: Real,
+    pub x: f64,
     /// Window width \[m\]: free-surface particles with |x − centre| ≤ width/2 are averaged.
     #[serde(default = "default_probe_width")]
-    pub width: Real,
+    pub width: f64,
     /// The surface lies this many spacings above the mean centre of the surface particles
     /// (0.5: a particle's area extends half a spacing above its centre; 0: the paper's raw mean).
     #[serde(default = "default_surface_offset")]
-    pub surface_offset: Real,
+    pub surface_offset: f64,
 }
 
-fn default_probe_width() -> Real {
+fn default_probe_width() -> f64 {
     0.02
 }
-fn default_surface_offset() -> Real {
+fn default_surface_offset() -> f64 {
     0.5
 }
 
@@ -294,7 +293,7 @@ fn default_surface_offset() -> Real {
 pub struct OutputSpec {
     /// Output rate \[Hz\] (paper: 11.11), independent of Δt.
     #[serde(default = "default_rate")]
-    pub rate: Real,
+    pub rate: f64,
     /// Write the particles every k-th output (probes and stats keep the full rate).
     #[serde(default = "default_one")]
     pub particle_every: u32,
@@ -303,7 +302,7 @@ pub struct OutputSpec {
     pub flush_every: u32,
 }
 
-fn default_rate() -> Real {
+fn default_rate() -> f64 {
     11.11
 }
 fn default_one() -> u32 {
@@ -325,12 +324,12 @@ impl Default for OutputSpec {
 
 impl Scene {
     /// Smoothing length h = ratio · Δx.
-    pub fn smoothing_length(&self) -> Real {
+    pub fn smoothing_length(&self) -> f64 {
         self.scheme.smoothing_ratio * self.fluid.spacing
     }
 
     /// The still-water level: fluid area divided by the tank width \[m\].
-    pub fn still_level(&self) -> Real {
+    pub fn still_level(&self) -> f64 {
         match self.fluid.body {
             FluidBody::Layer { depth, .. } => depth,
             FluidBody::Column { width, height } => width * height / self.tank.length,

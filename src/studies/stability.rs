@@ -6,6 +6,7 @@
 
 use crate::diagnostics::FailureKind;
 use crate::fluid::Fluid;
+use crate::math::wide;
 use crate::particles::ParticleStore;
 use crate::plot::{Figure, Panel, Series};
 use crate::scene::{ApdVelocity, Motion, Scene, bundled};
@@ -176,23 +177,23 @@ fn noise_and_clumping(store: &ParticleStore, fluid: &Fluid, depth: f64) -> (f64,
                 continue;
             }
             let r = (store.pos[i] - store.pos[j]).length();
-            closest = closest.min(r);
+            closest = closest.min(wide(r));
             if r < support {
                 interior &= store.phase[j] == crate::particles::Phase::Interior;
-                let w = fluid.kernel.value(r) * store.mass[j] / store.rho[j];
-                num += w * store.pressure[j];
+                let w = wide(fluid.kernel.value(r) * store.mass[j] / store.rho[j]);
+                num += w * wide(store.pressure[j]);
                 den += w;
             }
         }
         if interior && den > 0.0 {
-            sum2 += (store.pressure[i] - num / den).powi(2);
+            sum2 += (wide(store.pressure[i]) - num / den).powi(2);
             counted += 1;
         }
     }
-    let scale = fluid.rest_density * fluid.gravity * depth;
+    let scale = wide(fluid.rest_density * fluid.gravity) * depth;
     (
         (sum2 / counted.max(1) as f64).sqrt() / scale,
-        closest / fluid.spacing,
+        closest / wide(fluid.spacing),
     )
 }
 

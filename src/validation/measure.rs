@@ -3,14 +3,18 @@
 //! and the hydrostatic errors. Each reads the cell-sorted [`ParticleStore`] after a step.
 
 use crate::fluid::Fluid;
+use crate::math::{Real, wide, wide2};
 use crate::particles::{ParticleStore, Phase};
 use crate::tank::Tank;
 
 /// Surge-front distance from the left wall \[m\]: the largest particle x plus half a spacing
 /// (so it equals the column width a at t = 0, as Z = x/a = 1 in Martin & Moyce).
 pub fn surge_front(store: &ParticleStore, tank: &Tank, spacing: f64) -> f64 {
-    let front = store.pos.iter().fold(f64::NEG_INFINITY, |m, p| m.max(p.x));
-    front + 0.5 * spacing - tank.left()
+    let front = store
+        .pos
+        .iter()
+        .fold(f64::NEG_INFINITY, |m, p| m.max(wide(p.x)));
+    front + 0.5 * spacing - wide(tank.left())
 }
 
 /// Free-surface level \[m\]: the mean height of the free-surface particles farther than
@@ -18,9 +22,10 @@ pub fn surge_front(store: &ParticleStore, tank: &Tank, spacing: f64) -> f64 {
 /// below the surface it represents). `None` when no such particle exists.
 pub fn surface_level(store: &ParticleStore, tank: &Tank, spacing: f64, margin: f64) -> Option<f64> {
     let (mut sum, mut n) = (0.0, 0usize);
+    let (left, right) = (wide(tank.left()), wide(tank.right()));
     for (p, phase) in store.pos.iter().zip(&store.phase) {
-        if *phase == Phase::FreeSurface && p.x > tank.left() + margin && p.x < tank.right() - margin
-        {
+        let p = wide2(*p);
+        if *phase == Phase::FreeSurface && p.x > left + margin && p.x < right - margin {
             sum += p.y;
             n += 1;
         }
@@ -32,13 +37,13 @@ pub fn surface_level(store: &ParticleStore, tank: &Tank, spacing: f64, margin: f
 /// particles' pressures, Σ pⱼ Wⱼ Vⱼ / Σ Wⱼ Vⱼ. Normalising makes it consistent at a wall,
 /// where half the support lies outside the fluid. `None` with no particle in reach.
 pub fn pressure_at(store: &ParticleStore, fluid: &Fluid, point: glam::DVec2) -> Option<f64> {
-    let reach2 = fluid.kernel.support().powi(2);
+    let reach2 = wide(fluid.kernel.support()).powi(2);
     let (mut num, mut den) = (0.0, 0.0);
     for k in 0..store.len() {
-        let d2 = (store.pos[k] - point).length_squared();
+        let d2 = (wide2(store.pos[k]) - point).length_squared();
         if d2 < reach2 {
-            let w = fluid.kernel.value(d2.sqrt()) * store.mass[k] / store.rho[k];
-            num += w * store.pressure[k];
+            let w = wide(fluid.kernel.value(d2.sqrt() as Real) * store.mass[k] / store.rho[k]);
+            num += w * wide(store.pressure[k]);
             den += w;
         }
     }
@@ -49,9 +54,10 @@ pub fn pressure_at(store: &ParticleStore, fluid: &Fluid, point: glam::DVec2) -> 
 /// √(Σ (pᵢ − p_exact)² / Σ p_exact²).
 pub fn hydrostatic_pressure_error(store: &ParticleStore, fluid: &Fluid, depth: f64) -> f64 {
     let (mut err, mut norm) = (0.0, 0.0);
+    let weight = wide(fluid.rest_density * fluid.gravity);
     for (p, pressure) in store.pos.iter().zip(&store.pressure) {
-        let exact = fluid.rest_density * fluid.gravity * (depth - p.y);
-        err += (pressure - exact).powi(2);
+        let exact = weight * (depth - wide(p.y));
+        err += (wide(*pressure) - exact).powi(2);
         norm += exact * exact;
     }
     (err / norm).sqrt()
@@ -59,7 +65,10 @@ pub fn hydrostatic_pressure_error(store: &ParticleStore, fluid: &Fluid, depth: f
 
 /// The largest particle speed [m/s].
 pub fn max_speed(store: &ParticleStore) -> f64 {
-    store.vel.iter().fold(0.0f64, |m, v| m.max(v.length()))
+    store
+        .vel
+        .iter()
+        .fold(0.0f64, |m, v| m.max(wide(v.length())))
 }
 
 #[cfg(test)]
@@ -85,10 +94,11 @@ mod tests {
         let fluid = sim.world.resource::<Fluid>();
         // The lattice spacing across is 1.73/35, not 0.05: the front is good to half the
         // difference.
-        assert!((surge_front(store, tank, 0.05) - tank.length).abs() < 1e-3);
+        assert!((surge_front(store, tank, 0.05) - wide(tank.length)).abs() < 1e-3);
         let level = surface_level(store, tank, 0.05, 0.1).unwrap();
-        assert!((level - 0.30).abs() < 1e-9, "{level}");
-        assert!(hydrostatic_pressure_error(store, fluid, 0.30) < 1e-9);
+        // To the rounding of the stored positions and pressures (f32: ~1e-7 relative).
+        assert!((level - 0.30).abs() < 1e-6, "{level}");
+        assert!(hydrostatic_pressure_error(store, fluid, 0.30) < 1e-6);
         assert_eq!(max_speed(store), 0.0);
         // Mid-depth pressure, away from the walls: the linear profile is interpolated
         // exactly up to the kernel's second moment.

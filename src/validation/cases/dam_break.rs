@@ -3,6 +3,7 @@
 
 use super::{at_spacing, pairs};
 use crate::fluid::Fluid;
+use crate::math::wide;
 use crate::particles::ParticleStore;
 use crate::plot::{Figure, Panel, Series};
 use crate::scene::{FluidBody, bundled};
@@ -127,7 +128,7 @@ pub fn pressure(level: Level) -> CaseRun {
         let fluid = sim.world.resource::<Fluid>();
         tau.push(sim.clock().time * tau_scale);
         let pressure = pressure_at(store, fluid, sensor).unwrap_or(0.0);
-        p.push(pressure / (fluid.rest_density * g * height));
+        p.push(pressure / (wide(fluid.rest_density) * g * height));
     });
     let data: Table = lobovsky_event5();
     let (tau_ref, p_ref) = (data.column("tau"), data.column("p_star_sensor_1"));

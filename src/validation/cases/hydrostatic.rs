@@ -3,6 +3,7 @@
 
 use super::{at_spacing, pairs, steps_per_sample};
 use crate::fluid::Fluid;
+use crate::math::wide;
 use crate::particles::ParticleStore;
 use crate::plot::{Figure, Panel, Series};
 use crate::scene::{FluidBody, bundled};
@@ -72,7 +73,12 @@ pub fn run(level: Level) -> CaseRun {
         .pos
         .iter()
         .zip(&store.pressure)
-        .map(|(p, pr)| (pr / (fluid.rest_density * g * depth), p.y / depth))
+        .map(|(p, pr)| {
+            (
+                wide(*pr) / (wide(fluid.rest_density) * g * depth),
+                wide(p.y) / depth,
+            )
+        })
         .collect();
     profile.sort_by(|a, b| a.1.total_cmp(&b.1));
     let exact = vec![(0.0, 1.0), (1.0, 0.0)];
