@@ -7,8 +7,8 @@
 //! parameters, the tank motion, the run statistics, the probes and the validation's
 //! analysis. The `f32` build is about 10 % faster but not the default: a position stored in
 //! `f32` drops the local-variance APD shifts of a gentle flow, which are smaller than half
-//! its rounding unit, and with them the paper's Fig. 1 result (`docs/performance.md`,
-//! "Precision").
+//! its rounding unit, and by itself moves the quick suite's linear sway and free decay
+//! (`docs/performance.md`, "Precision").
 
 /// The floating-point type of every particle quantity.
 #[cfg(feature = "f32")]
