@@ -40,10 +40,10 @@ fn read_wall_pressure(
     tank: Res<Tank>,
     mut probe: ResMut<WallPressure>,
 ) {
-    let point = Vec2::new(tank.left(), probe.height);
+    let point = Point::new(wide(tank.left()), wide(probe.height));
     let (mut num, mut den) = (0.0, 0.0);
     for k in 0..store.len() {
-        let r = (point - store.pos[k]).length();
+        let r = narrow2(point - store.pos[k]).length();
         if r < fluid.kernel.support() {
             let w = fluid.kernel.value(r) * store.mass[k] / store.rho[k];
             num += store.pressure[k] * w;

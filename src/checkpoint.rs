@@ -19,7 +19,7 @@
 
 use crate::clock::SimClock;
 use crate::diagnostics::RunStatus;
-use crate::math::{Real, Vec2, wide};
+use crate::math::{Point, Real, Vec2, wide};
 use crate::neighbours::NeighbourGrid;
 use crate::output::OutputClock;
 use crate::particles::{Density, ParticleId, ParticleStore, Phase, Position, Pressure, Velocity};
@@ -35,7 +35,7 @@ const VERSION: u32 = 3;
 /// One particle's saved state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Saved {
-    pos: Vec2,
+    pos: Point,
     vel: Vec2,
     rho: Real,
     pressure: Real,
@@ -56,7 +56,7 @@ pub struct Checkpoint {
     particles: Vec<Saved>,
     /// By particle id: position at the last grid rebuild and at the last gather; empty
     /// before the first step (or from a version 1 file).
-    grid: Vec<(Vec2, Vec2)>,
+    grid: Vec<(Point, Point)>,
     /// The neighbour grid's skin \[m\]; 0 from a version 1 or 2 file (the starting skin).
     skin: Real,
 }
@@ -68,7 +68,7 @@ impl Checkpoint {
         let n = sim.particle_count();
         let mut particles = vec![
             Saved {
-                pos: Vec2::ZERO,
+                pos: Point::ZERO,
                 vel: Vec2::ZERO,
                 rho: 0.0,
                 pressure: 0.0,
@@ -97,7 +97,7 @@ impl Checkpoint {
         let nb = sim.world.resource::<NeighbourGrid>();
         let mut grid = Vec::new();
         if nb.binned_pos.len() == n && nb.gathered_pos.len() == n {
-            grid.resize(n, (Vec2::ZERO, Vec2::ZERO));
+            grid.resize(n, (Point::ZERO, Point::ZERO));
             for (k, &id) in store.id.iter().enumerate() {
                 grid[id as usize] = (nb.binned_pos[k], nb.gathered_pos[k]);
             }
@@ -168,7 +168,7 @@ impl Checkpoint {
     /// uninterrupted run built them (the [`NeighbourSearch`] schedule the steps run, so
     /// whatever wall treatment the simulation has), then puts the current positions back.
     fn restore_grid(&self, sim: &mut Simulation) {
-        let set_positions = |sim: &mut Simulation, at: &dyn Fn(usize) -> Vec2| {
+        let set_positions = |sim: &mut Simulation, at: &dyn Fn(usize) -> Point| {
             let mut query = sim.world.query::<(&ParticleId, &mut Position)>();
             for (id, mut pos) in query.iter_mut(&mut sim.world) {
                 pos.0 = at(id.0 as usize);
@@ -197,15 +197,23 @@ impl Checkpoint {
         b.extend_from_slice(&self.wall_reflections.to_le_bytes());
         b.extend_from_slice(&(self.particles.len() as u64).to_le_bytes());
         for s in &self.particles {
-            for v in [s.pos.x, s.pos.y, s.vel.x, s.vel.y, s.rho, s.pressure] {
-                b.extend_from_slice(&wide(v).to_le_bytes());
+            let (v, p) = (s.vel, s.pos);
+            for x in [
+                p.x,
+                p.y,
+                wide(v.x),
+                wide(v.y),
+                wide(s.rho),
+                wide(s.pressure),
+            ] {
+                b.extend_from_slice(&x.to_le_bytes());
             }
             b.push(s.phase as u8);
         }
         b.extend_from_slice(&(self.grid.len() as u64).to_le_bytes());
         for (binned, gathered) in &self.grid {
-            for v in [binned.x, binned.y, gathered.x, gathered.y] {
-                b.extend_from_slice(&wide(v).to_le_bytes());
+            for x in [binned.x, binned.y, gathered.x, gathered.y] {
+                b.extend_from_slice(&x.to_le_bytes());
             }
         }
         b.extend_from_slice(&wide(self.skin).to_le_bytes());
@@ -263,17 +271,17 @@ impl Checkpoint {
         let n = r.u64()? as usize;
         let mut particles = Vec::with_capacity(n.min(payload.len() / 49));
         for _ in 0..n {
-            let v: Vec<Real> = (0..6).map(|_| r.real()).collect::<Result<_, _>>()?;
+            let v: Vec<f64> = (0..6).map(|_| r.f64()).collect::<Result<_, _>>()?;
             let phase = match r.take(1)?[0] {
                 0 => Phase::Interior,
                 1 => Phase::FreeSurface,
                 p => return Err(format!("corrupt: unknown phase {p}")),
             };
             particles.push(Saved {
-                pos: Vec2::new(v[0], v[1]),
-                vel: Vec2::new(v[2], v[3]),
-                rho: v[4],
-                pressure: v[5],
+                pos: Point::new(v[0], v[1]),
+                vel: Vec2::new(v[2] as Real, v[3] as Real),
+                rho: v[4] as Real,
+                pressure: v[5] as Real,
                 phase,
             });
         }
@@ -284,8 +292,8 @@ impl Checkpoint {
                 return Err(format!("corrupt: grid state for {m} of {n} particles"));
             }
             for _ in 0..m {
-                let v: Vec<Real> = (0..4).map(|_| r.real()).collect::<Result<_, _>>()?;
-                grid.push((Vec2::new(v[0], v[1]), Vec2::new(v[2], v[3])));
+                let v: Vec<f64> = (0..4).map(|_| r.f64()).collect::<Result<_, _>>()?;
+                grid.push((Point::new(v[0], v[1]), Point::new(v[2], v[3])));
             }
         }
         let skin = if version >= 3 { r.real()? } else { 0.0 };

@@ -6,7 +6,7 @@
 
 use crate::clock::SimClock;
 use crate::fluid::Fluid;
-use crate::math::Real;
+use crate::math::{Real, wide2};
 use crate::neighbours::NeighbourGrid;
 use crate::particles::ParticleStore;
 use crate::simulation::SceneResource;
@@ -98,7 +98,8 @@ pub fn check_state(
     for k in 0..store.len() {
         let (p, v, rho) = (store.pos[k], store.vel[k], store.rho[k]);
         let moved = if grid.binned_pos.len() == store.len() {
-            (p - shifts.get(k).copied().unwrap_or_default() - grid.binned_pos[k]).length()
+            let shift = wide2(shifts.get(k).copied().unwrap_or_default());
+            (p - shift - grid.binned_pos[k]).length() as Real
         } else {
             0.0
         };

@@ -45,7 +45,7 @@ pub use simulation::{Plugin, Simulation};
 pub mod prelude {
     pub use crate::clock::{SimClock, Stage};
     pub use crate::kernel::QuinticKernel;
-    pub use crate::math::{Real, Vec2};
+    pub use crate::math::{Point, Real, Vec2, narrow2, wide, wide2};
     pub use crate::neighbours::NeighbourGrid;
     pub use crate::particles::{
         Density, Mass, ParticleId, ParticleStore, Phase, Position, Pressure, Velocity,

@@ -1,14 +1,12 @@
 //! Scalar and vector types of the solver.
 //!
-//! One alias for every particle quantity (positions, velocities, densities, pressures, the
-//! pair sums), so their precision is a single decision: `f64`, or `f32` with the `f32`
-//! Cargo feature (`cargo run --release --features f32 -- …`). Everything that accumulates
-//! over the run or over the particles stays `f64` in both builds: the clock, the scene's
-//! parameters, the tank motion, the run statistics, the probes and the validation's
-//! analysis. The `f32` build is about 10 % faster but not the default: a position stored in
-//! `f32` drops the local-variance APD shifts of a gentle flow, which are smaller than half
-//! its rounding unit, and by itself moves the quick suite's linear sway and free decay
-//! (`docs/performance.md`, "Precision").
+//! Positions are [`Point`], `f64` in every build. Every other particle quantity (velocities,
+//! densities, pressures, the rates and pair sums) is [`Real`], so its precision is a single
+//! decision: `f64`, or `f32` with the `f32` Cargo feature (`cargo run --release --features
+//! f32 -- …`), 14 % faster on Case 1. Everything that accumulates over the run or over the
+//! particles stays `f64` in both builds: the clock, the scene's parameters, the tank motion,
+//! the run statistics, the probes and the validation's analysis. Why positions are kept in
+//! `f64`, and why `f32` is not yet the default: `docs/performance.md`, "Precision".
 
 /// The floating-point type of every particle quantity.
 #[cfg(feature = "f32")]
@@ -44,6 +42,21 @@ pub fn wide(x: Real) -> f64 {
 pub fn wide2(v: Vec2) -> glam::DVec2 {
     #[cfg(feature = "f32")]
     return v.as_dvec2();
+    #[cfg(not(feature = "f32"))]
+    return v;
+}
+
+/// A position \[m\], tank frame: `f64` in both builds. Its per-step increments (an APD
+/// shift of 10⁻⁹ m, a slow particle's 10⁻⁷ m) are at or below an f32 position's rounding
+/// unit, and f32 positions changed the results (`docs/performance.md`, "Precision"). Pair
+/// loops form rᵢⱼ in `f64` and go on in [`Real`].
+pub type Point = glam::DVec2;
+
+/// An `f64` vector (a difference of [`Point`]s) as a [`Vec2`].
+#[inline]
+pub fn narrow2(v: glam::DVec2) -> Vec2 {
+    #[cfg(feature = "f32")]
+    return v.as_vec2();
     #[cfg(not(feature = "f32"))]
     return v;
 }

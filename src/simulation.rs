@@ -194,11 +194,14 @@ impl Simulation {
     pub fn state_hash(&mut self) -> u64 {
         use crate::particles::{Density, ParticleId, Position, Velocity};
         use std::hash::{Hash, Hasher};
-        let mut rows: Vec<(u32, [_; 5])> = self
+        let mut rows: Vec<_> = self
             .world
             .query::<(&ParticleId, &Position, &Velocity, &Density)>()
             .iter(&self.world)
-            .map(|(id, p, v, r)| (id.0, [p.0.x, p.0.y, v.0.x, v.0.y, r.0].map(Real::to_bits)))
+            .map(|(id, p, v, r)| {
+                let position = [p.0.x, p.0.y].map(f64::to_bits);
+                (id.0, position, [v.0.x, v.0.y, r.0].map(Real::to_bits))
+            })
             .collect();
         rows.sort_unstable_by_key(|r| r.0);
         let mut hasher = std::collections::hash_map::DefaultHasher::new();

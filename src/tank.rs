@@ -6,7 +6,7 @@
 //! `systems/body_force.rs`). [`TankKinematics`] holds the tank's displacement, velocity and
 //! acceleration at the time of the running evaluation; without a motion system it stays zero.
 
-use crate::math::{Real, Vec2};
+use crate::math::{Point, Real, Vec2, wide};
 use bevy_ecs::prelude::*;
 
 /// Geometry of the closed tank, in the tank frame.
@@ -30,10 +30,10 @@ pub struct Mirror {
 impl Mirror {
     /// Image of a position.
     #[inline]
-    pub fn position(&self, p: Vec2) -> Vec2 {
-        Vec2::new(
-            self.across_x.map_or(p.x, |w| 2.0 * w - p.x),
-            self.across_z.map_or(p.y, |w| 2.0 * w - p.y),
+    pub fn position(&self, p: Point) -> Point {
+        Point::new(
+            self.across_x.map_or(p.x, |w| 2.0 * wide(w) - p.x),
+            self.across_z.map_or(p.y, |w| 2.0 * wide(w) - p.y),
         )
     }
 
@@ -60,23 +60,24 @@ impl Tank {
     }
 
     /// True when `p` lies inside the tank walls (boundaries included).
-    pub fn contains(&self, p: Vec2) -> bool {
-        p.x >= self.left() && p.x <= self.right() && p.y >= 0.0 && p.y <= self.height
+    pub fn contains(&self, p: Point) -> bool {
+        let (left, right) = (wide(self.left()), wide(self.right()));
+        p.x >= left && p.x <= right && p.y >= 0.0 && p.y <= wide(self.height)
     }
 
     /// Specular reflection of a particle that has crossed a wall within the last step: its
     /// position is mirrored back inside and its normal velocity reversed, the free-slip
     /// wall's contact law. Returns true if the particle was outside.
-    pub fn reflect_inside(&self, p: &mut Vec2, v: &mut Vec2) -> bool {
+    pub fn reflect_inside(&self, p: &mut Point, v: &mut Vec2) -> bool {
         let mut crossed = false;
-        for (wall, below) in [(self.left(), true), (self.right(), false)] {
+        for (wall, below) in [(wide(self.left()), true), (wide(self.right()), false)] {
             if (below && p.x < wall) || (!below && p.x > wall) {
                 p.x = 2.0 * wall - p.x;
                 v.x = -v.x;
                 crossed = true;
             }
         }
-        for (wall, below) in [(0.0, true), (self.height, false)] {
+        for (wall, below) in [(0.0, true), (wide(self.height), false)] {
             if (below && p.y < wall) || (!below && p.y > wall) {
                 p.y = 2.0 * wall - p.y;
                 v.y = -v.y;
@@ -88,17 +89,18 @@ impl Tank {
 
     /// Calls `f` with each mirror image a particle at `p` needs: one per wall closer than
     /// `reach`, and the corner image across both walls where two such walls meet.
-    pub fn for_each_mirror(&self, p: Vec2, reach: Real, mut f: impl FnMut(Mirror)) {
-        let across_x = if p.x - self.left() < reach {
+    pub fn for_each_mirror(&self, p: Point, reach: Real, mut f: impl FnMut(Mirror)) {
+        let (left, right, reach) = (wide(self.left()), wide(self.right()), wide(reach));
+        let across_x = if p.x - left < reach {
             Some(self.left())
-        } else if self.right() - p.x < reach {
+        } else if right - p.x < reach {
             Some(self.right())
         } else {
             None
         };
         let across_z = if p.y < reach {
             Some(0.0)
-        } else if self.height - p.y < reach {
+        } else if wide(self.height) - p.y < reach {
             Some(self.height)
         } else {
             None

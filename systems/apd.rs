@@ -213,5 +213,5 @@ pub fn apd(
         .pos
         .par_iter_mut()
         .zip(params.shift.par_iter())
-        .for_each(|(p, d)| *p += *d);
+        .for_each(|(p, d)| *p += wide2(*d));
 }

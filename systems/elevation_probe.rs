@@ -67,7 +67,7 @@ pub fn read_elevation_probes(
         let (mut sum, mut count) = (0.0, 0u32);
         let mut highest = f64::NEG_INFINITY;
         for (pos, phase) in &particles {
-            let (x, z) = (wide(pos.0.x), wide(pos.0.y));
+            let (x, z) = (pos.0.x, pos.0.y);
             if (x - spec.x).abs() <= half {
                 highest = highest.max(z);
                 if *phase == Phase::FreeSurface {

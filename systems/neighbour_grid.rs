@@ -65,7 +65,7 @@ pub fn sort_into_cells(
     grid.rebuilt = false;
     let binned = &grid.binned_pos;
     let kept = binned.len() == store.len() && grid.gathered_pos.len() == store.len();
-    let (mut farthest, mut last_move) = (0.0 as Real, 0.0 as Real);
+    let (mut farthest, mut last_move) = (0.0_f64, 0.0_f64);
     for row in &particles {
         let k = store.slot_of_id[row.0.0 as usize] as usize;
         let p = row.1.0;
@@ -76,9 +76,9 @@ pub fn sort_into_cells(
         write_slot(store, k, row);
     }
     if kept {
-        grid.fit_skin(last_move.sqrt());
+        grid.fit_skin(last_move.sqrt() as Real);
     }
-    if grid.needs_rebuild(farthest.sqrt(), last_move.sqrt()) {
+    if grid.needs_rebuild(farthest.sqrt() as Real, last_move.sqrt() as Real) {
         rebuild(&mut grid, store, &particles, scratch);
     }
     grid.gathered_pos.clear();

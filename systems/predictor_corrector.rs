@@ -31,7 +31,7 @@ impl Plugin for PredictorCorrectorPlugin {
 /// The state at the start of the step, kept for the corrector.
 #[derive(Resource, Default, Debug)]
 pub struct StepStart {
-    pos: Vec<Vec2>,
+    pos: Vec<Point>,
     vel: Vec<Vec2>,
     rho: Vec<Real>,
 }
@@ -42,7 +42,9 @@ pub fn predict(
     mut start: ResMut<StepStart>,
     clock: Res<SimClock>,
 ) {
-    let half = (0.5 * clock.dt) as Real;
+    // Positions advance in f64 (`Point`), everything else in `Real`.
+    let half_step = 0.5 * clock.dt;
+    let half = half_step as Real;
     let start = &mut *start;
     start.pos.clone_from(&store.pos);
     start.vel.clone_from(&store.vel);
@@ -61,7 +63,7 @@ pub fn predict(
         .zip(acc.par_iter().zip(drho.par_iter()))
         .with_min_len(256)
         .for_each(|(((p, v), r), (a, d))| {
-            *p += *v * half;
+            *p += wide2(*v) * half_step;
             *v += *a * half;
             *r += d * half;
         });
@@ -86,7 +88,7 @@ pub fn correct(mut store: ResMut<ParticleStore>, start: Res<StepStart>, clock: R
         .with_min_len(256)
         .for_each(|(k, (((p, v), r), (a, d)))| {
             let v_half = start.vel[k] + *a * (0.5 * dt);
-            *p = start.pos[k] + v_half * dt;
+            *p = start.pos[k] + wide2(v_half) * clock.dt;
             *v = start.vel[k] + *a * dt;
             *r = start.rho[k] + d * dt;
         });

@@ -235,10 +235,7 @@ fn version_1_checkpoint_without_grid_state_still_resumes() {
     // The grid is rebuilt at the first step: the same flow, to round-off.
     let centre = |sim: &mut Simulation| {
         let mut q = sim.world.query::<&Position>();
-        let ps: Vec<_> = q
-            .iter(&sim.world)
-            .map(|p| slosh_ecs::math::wide2(p.0))
-            .collect();
+        let ps: Vec<_> = q.iter(&sim.world).map(|p| p.0).collect();
         ps.iter().copied().sum::<glam::DVec2>() / ps.len() as f64
     };
     let (a, b) = (centre(&mut straight), centre(&mut resumed));

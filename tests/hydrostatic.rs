@@ -34,7 +34,7 @@ fn hydrostatic(surface_pressure: &str) -> (f64, f64, f64) {
     let (mut err2, mut ref2) = (0.0, 0.0);
     let mut bottom = Vec::new();
     for (pos, p, phase) in query.iter(&sim.world) {
-        let (z, p) = (wide(pos.0.y), wide(p.0));
+        let (z, p) = (pos.0.y, wide(p.0));
         if *phase == Phase::Interior {
             let exact = 1000.0 * g * (depth - z);
             err2 += (p - exact).powi(2);

@@ -29,7 +29,7 @@
 //! rebuilt every step would not last one step ([`NeighbourGrid::fit_skin`]), then narrows
 //! back once the flow calms.
 
-use crate::math::{Real, Vec2};
+use crate::math::{Point, Real, Vec2, narrow2, wide};
 use crate::particles::FieldView;
 use crate::tank::Tank;
 use bevy_ecs::prelude::*;
@@ -59,7 +59,7 @@ struct ListBounds {
 #[derive(Resource, Debug)]
 pub struct NeighbourGrid {
     /// Lower-left corner of cell (0, 0).
-    pub origin: Vec2,
+    pub origin: Point,
     /// Cell edge length: support + skin.
     pub cell_size: Real,
     /// Kernel support radius 3h.
@@ -70,7 +70,7 @@ pub struct NeighbourGrid {
     /// The skin the grid starts with and shrinks back to.
     base_skin: Real,
     /// Lower-left corner of the tank (its left wall, its floor).
-    tank_corner: Vec2,
+    tank_corner: Point,
     /// Length and height of the tank.
     tank_size: Vec2,
     /// Number of cells along x.
@@ -82,10 +82,10 @@ pub struct NeighbourGrid {
     /// `ghost_start[c]..ghost_start[c+1]` are the ghost slots in cell c.
     pub ghost_start: Vec<u32>,
     /// Positions of the fluid particles when the grid was built (for the skin check).
-    pub binned_pos: Vec<Vec2>,
+    pub binned_pos: Vec<Point>,
     /// Positions at the last gather, by slot (the start of the running or the last step):
     /// the reference for the largest one-step move.
-    pub gathered_pos: Vec<Vec2>,
+    pub gathered_pos: Vec<Point>,
     /// Whether this step's gather rebuilt the grid (re-sorted the particles); the ghost set
     /// and the neighbour lists are rebuilt with it, and kept otherwise.
     pub rebuilt: bool,
@@ -112,12 +112,12 @@ impl NeighbourGrid {
     pub fn new(tank: &Tank, support: Real) -> Self {
         let skin = SKIN_FRACTION * support;
         let mut grid = Self {
-            origin: Vec2::ZERO,
+            origin: Point::ZERO,
             cell_size: 0.0,
             support,
             skin: 0.0,
             base_skin: skin,
-            tank_corner: Vec2::new(tank.left(), 0.0),
+            tank_corner: Point::new(wide(tank.left()), 0.0),
             tank_size: Vec2::new(tank.length, tank.height),
             nx: 0,
             nz: 0,
@@ -147,7 +147,7 @@ impl NeighbourGrid {
         }
         self.skin = skin;
         self.cell_size = self.support + skin;
-        self.origin = self.tank_corner - Vec2::splat(self.cell_size);
+        self.origin = self.tank_corner - Point::splat(wide(self.cell_size));
         self.nx = (self.tank_size.x / self.cell_size).ceil() as usize + 2;
         self.nz = (self.tank_size.y / self.cell_size).ceil() as usize + 2;
         let cells = self.nx * self.nz + 1;
@@ -205,7 +205,7 @@ impl NeighbourGrid {
     }
 
     /// Records that the grid was rebuilt from `pos` (the sorted positions).
-    pub fn mark_rebuilt(&mut self, pos: &[Vec2]) {
+    pub fn mark_rebuilt(&mut self, pos: &[Point]) {
         self.binned_pos.clear();
         self.binned_pos.extend_from_slice(pos);
         self.stale = false;
@@ -220,13 +220,13 @@ impl NeighbourGrid {
 
     /// Cell coordinates of a position, clamped into the grid.
     #[inline]
-    pub fn cell_xz(&self, p: Vec2) -> (usize, usize) {
+    pub fn cell_xz(&self, p: Point) -> (usize, usize) {
         cell_coords(self.origin, self.cell_size, self.nx, self.nz, p)
     }
 
     /// Linear cell index of a position (row-major in z).
     #[inline]
-    pub fn cell_of(&self, p: Vec2) -> usize {
+    pub fn cell_of(&self, p: Point) -> usize {
         let (cx, cz) = self.cell_xz(p);
         cz * self.nx + cx
     }
@@ -252,7 +252,7 @@ impl NeighbourGrid {
 
     /// Builds the neighbour lists of all fluid particles from the binned positions: every
     /// fluid particle (other than itself) and ghost within support + skin, in cell order.
-    pub fn build_lists(&mut self, fluid_pos: &[Vec2], ghost_pos: &[Vec2]) {
+    pub fn build_lists(&mut self, fluid_pos: &[Point], ghost_pos: &[Point]) {
         use rayon::prelude::*;
         let n = fluid_pos.len();
         let reach = self.support + self.skin;
@@ -272,7 +272,8 @@ impl NeighbourGrid {
         } = self;
         let (origin, cell_size, nx, nz) = (*origin, *cell_size, *nx, *nz);
         let (fluid_start, ghost_start) = (&*fluid_start, &*ghost_start);
-        let scan = |p: Vec2, starts: &[u32], pos: &[Vec2], skip: usize, out: &mut Vec<u32>| {
+        let reach2 = wide(reach2);
+        let scan = |p: Point, starts: &[u32], pos: &[Point], skip: usize, out: &mut Vec<u32>| {
             let (cx, cz) = cell_coords(origin, cell_size, nx, nz, p);
             let x0 = cx.saturating_sub(1);
             let x1 = (cx + 1).min(nx - 1);
@@ -330,7 +331,7 @@ impl NeighbourGrid {
     pub fn for_each_neighbour(
         &self,
         i: usize,
-        p: Vec2,
+        p: Point,
         fluid: &FieldView<'_>,
         ghosts: &FieldView<'_>,
         mut f: impl FnMut(&FieldView<'_>, usize, Vec2, Real),
@@ -345,7 +346,7 @@ impl NeighbourGrid {
             let view = &view;
             for &j in &list[range.start as usize..range.end as usize] {
                 let j = j as usize;
-                let r_ij = p - view.pos[j];
+                let r_ij = narrow2(p - view.pos[j]);
                 let r2 = r_ij.length_squared();
                 if r2 < r2max && r2 > 0.0 {
                     f(view, j, r_ij, r2.sqrt());
@@ -370,8 +371,8 @@ impl NeighbourGrid {
     /// [`Self::for_each_neighbour`]).
     pub fn for_each_pair<S: Copy + Send + Sync>(
         &self,
-        positions: &[Vec2],
-        ghost_positions: &[Vec2],
+        positions: &[Point],
+        ghost_positions: &[Point],
         sums: &mut [S],
         pair: impl Fn(&mut S, &mut S, usize, usize, Vec2, Real) + Sync,
         ghost_pair: impl Fn(&mut S, usize, usize, Vec2, Real) + Sync,
@@ -396,7 +397,7 @@ impl NeighbourGrid {
                     let mut s_i = unsafe { shared.read(i) };
                     for &j in &list[b.upper as usize..b.ghost as usize] {
                         let j = j as usize;
-                        let r_ij = p - positions[j];
+                        let r_ij = narrow2(p - positions[j]);
                         let r2 = r_ij.length_squared();
                         if r2 < r2max && r2 > 0.0 {
                             // SAFETY: j ≠ i lies within one column of this task's.
@@ -405,7 +406,7 @@ impl NeighbourGrid {
                     }
                     for &j in &list[b.ghost as usize..b.end as usize] {
                         let j = j as usize;
-                        let r_ij = p - ghost_positions[j];
+                        let r_ij = narrow2(p - ghost_positions[j]);
                         let r2 = r_ij.length_squared();
                         if r2 < r2max && r2 > 0.0 {
                             ghost_pair(&mut s_i, i, j, r_ij, r2.sqrt());
@@ -463,8 +464,8 @@ impl<S: Copy> SharedSums<S> {
 
 /// Cell coordinates of `p` in a grid with lower-left corner `origin`, clamped into it.
 #[inline]
-fn cell_coords(origin: Vec2, cell_size: Real, nx: usize, nz: usize, p: Vec2) -> (usize, usize) {
-    let rel = (p - origin) / cell_size;
+fn cell_coords(origin: Point, cell_size: Real, nx: usize, nz: usize, p: Point) -> (usize, usize) {
+    let rel = (p - origin) / wide(cell_size);
     let cx = (rel.x.max(0.0) as usize).min(nx - 1);
     let cz = (rel.y.max(0.0) as usize).min(nz - 1);
     (cx, cz)
@@ -477,7 +478,11 @@ mod tests {
     /// A grid over a 1 × 0.5 m tank with a jittered lattice of `n_x` × `n_z` particles,
     /// sorted by cell as the neighbour-grid system sorts them, and a row of ghosts below;
     /// with the skin `skin` if given.
-    fn cloud(n_x: usize, n_z: usize, skin: Option<Real>) -> (NeighbourGrid, Vec<Vec2>, Vec<Vec2>) {
+    fn cloud(
+        n_x: usize,
+        n_z: usize,
+        skin: Option<Real>,
+    ) -> (NeighbourGrid, Vec<Point>, Vec<Point>) {
         let tank = Tank {
             length: 1.0,
             height: 0.5,
@@ -494,21 +499,21 @@ mod tests {
                 .wrapping_add(1442695040888963407);
             ((seed >> 33) as Real / (1u64 << 31) as Real - 0.5) * 0.4 * dx
         };
-        let mut pos: Vec<Vec2> = (0..n_x * n_z)
+        let mut pos: Vec<Point> = (0..n_x * n_z)
             .map(|k| {
                 let (a, b) = ((k % n_x) as Real, (k / n_x) as Real);
-                Vec2::new(
-                    tank.left() + (a + 0.5) * dx + jitter(),
-                    (b + 0.5) * dx + jitter(),
+                Point::new(
+                    wide(tank.left() + (a + 0.5) * dx + jitter()),
+                    wide((b + 0.5) * dx + jitter()),
                 )
             })
             .collect();
-        let ghosts: Vec<Vec2> = pos
+        let ghosts: Vec<Point> = pos
             .iter()
-            .filter(|p| p.y < 3.0 * dx)
-            .map(|p| Vec2::new(p.x, -p.y))
+            .filter(|p| p.y < wide(3.0 * dx))
+            .map(|p| Point::new(p.x, -p.y))
             .collect();
-        let sort = |grid: &NeighbourGrid, pts: &mut Vec<Vec2>, start: &mut Vec<u32>| {
+        let sort = |grid: &NeighbourGrid, pts: &mut Vec<Point>, start: &mut Vec<u32>| {
             let cells: Vec<u32> = pts.iter().map(|&p| grid.cell_of(p) as u32).collect();
             let mut cursor = vec![0; grid.cell_count()];
             let mut dest = vec![0; pts.len()];
@@ -537,7 +542,7 @@ mod tests {
         even: Real,
     }
 
-    fn pair_sums(grid: &NeighbourGrid, pos: &[Vec2], ghosts: &[Vec2]) -> Vec<Sum> {
+    fn pair_sums(grid: &NeighbourGrid, pos: &[Point], ghosts: &[Point]) -> Vec<Sum> {
         let mut sums = vec![Sum::default(); pos.len()];
         grid.for_each_pair(
             pos,
@@ -635,7 +640,7 @@ mod tests {
         assert!(wide.cell_size > 1.15 * narrow.cell_size);
         assert!(wide.listed_pairs() > narrow.listed_pairs());
         // The two sorts put the particles in different slots: match them by position.
-        let key = |p: Vec2| (p.x.to_bits(), p.y.to_bits());
+        let key = |p: Point| (p.x.to_bits(), p.y.to_bits());
         let by_position: std::collections::HashMap<_, _> = pos
             .iter()
             .zip(pair_sums(&narrow, &pos, &ghosts))

@@ -353,7 +353,14 @@ pub fn write_frame(
         const STRIDE: u32 = 25;
         out.buffer.clear();
         for (_, pos, vel, p, rho, phase) in &particles {
-            for v in [pos.0.x, pos.0.y, vel.0.x, vel.0.y, p.0, rho.0] {
+            for v in [
+                pos.0.x as Real,
+                pos.0.y as Real,
+                vel.0.x,
+                vel.0.y,
+                p.0,
+                rho.0,
+            ] {
                 out.buffer.extend_from_slice(&(v as f32).to_le_bytes());
             }
             out.buffer.push(*phase as u8);

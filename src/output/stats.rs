@@ -66,7 +66,7 @@ impl RunStats {
         let (gravity, rest_density) = (wide(fluid.gravity), wide(fluid.rest_density));
         for k in 0..store.len() {
             let (m, rho) = (wide(store.mass[k]), wide(store.rho[k]));
-            let (pos, vel) = (wide2(store.pos[k]), wide2(store.vel[k]));
+            let (pos, vel) = (store.pos[k], wide2(store.vel[k]));
             total_mass += m;
             moment += pos * m;
             s.volume += m / rho;

@@ -1,11 +1,11 @@
 //! The per-particle components.
 
-use crate::math::{Real, Vec2};
+use crate::math::{Point, Real, Vec2};
 use bevy_ecs::prelude::*;
 
 /// Position in the tank frame \[m\]: x from the tank centre, z from the tank bottom.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Default)]
-pub struct Position(pub Vec2);
+pub struct Position(pub Point);
 
 /// Velocity relative to the tank [m/s].
 #[derive(Component, Clone, Copy, Debug, PartialEq, Default)]

@@ -2,7 +2,7 @@
 //! never entities.
 
 use super::{FieldView, ParticleStore};
-use crate::math::{Real, Vec2};
+use crate::math::{Point, Real, Vec2, narrow2};
 use crate::tank::Mirror;
 use bevy_ecs::prelude::*;
 
@@ -17,7 +17,7 @@ pub struct GhostParticles {
     /// The wall(s) each ghost mirrors across.
     pub mirror: Vec<Mirror>,
     /// Mirrored position.
-    pub pos: Vec<Vec2>,
+    pub pos: Vec<Point>,
     /// Mirrored velocity.
     pub vel: Vec<Vec2>,
     /// Source density.
@@ -64,7 +64,7 @@ impl GhostParticles {
     pub fn resize(&mut self, n: usize) {
         self.source.resize(n, 0);
         self.mirror.resize(n, Mirror::default());
-        self.pos.resize(n, Vec2::ZERO);
+        self.pos.resize(n, Point::ZERO);
         self.vel.resize(n, Vec2::ZERO);
         self.rho.resize(n, 0.0);
         self.mass.resize(n, 0.0);
@@ -93,7 +93,7 @@ impl GhostParticles {
             self.mass[g] = store.mass[s];
             let (rho, p) = (store.rho[s], store.pressure[s]);
             let p = match body_force {
-                Some(f) => p + (rho * f.dot(pos - store.pos[s])).max(0.0),
+                Some(f) => p + (rho * f.dot(narrow2(pos - store.pos[s]))).max(0.0),
                 None => p,
             };
             self.pressure[g] = p;

@@ -2,7 +2,7 @@
 
 use super::{Density, Mass, ParticleId, Phase, Position, Pressure, Velocity};
 use crate::fluid::Fluid;
-use crate::math::{Real, Vec2};
+use crate::math::{Point, Real, Vec2};
 use crate::scene::{FluidBody, Scene};
 use bevy_ecs::prelude::*;
 
@@ -10,7 +10,7 @@ use bevy_ecs::prelude::*;
 #[derive(Clone, Debug, Default)]
 pub struct FluidLattice {
     /// Particle centres.
-    pub pos: Vec<Vec2>,
+    pub pos: Vec<Point>,
     /// Hydrostatic densities from the Tait equation inverted.
     pub rho: Vec<Real>,
     /// Masses ρᵢ · Δx · Δz, so Σ mᵢ/ρᵢ is the fluid area exactly.
@@ -59,7 +59,7 @@ impl FluidLattice {
                 let z = (k as f64 + 0.5) * sz;
                 let p = (rho0 * scene.scheme.gravity * (surface - z).max(0.0)) as Real;
                 let rho = fluid.density_at_pressure(p);
-                lattice.pos.push(Vec2::new(x as Real, z as Real));
+                lattice.pos.push(Point::new(x, z));
                 lattice.rho.push(rho);
                 lattice.mass.push(rho * sx as Real * sz as Real);
                 lattice.pressure.push(p);

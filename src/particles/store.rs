@@ -1,7 +1,7 @@
 //! The cell-sorted working set of one step: a structure of arrays, one slot per particle.
 
 use super::Phase;
-use crate::math::{Real, Vec2};
+use crate::math::{Point, Real, Vec2};
 use bevy_ecs::prelude::*;
 
 /// Dense, cell-sorted particle arrays. Slot `k` holds the particle with id `id[k]`;
@@ -13,7 +13,7 @@ pub struct ParticleStore {
     /// Slot of each particle id.
     pub slot_of_id: Vec<u32>,
     /// Position \[m\], tank frame.
-    pub pos: Vec<Vec2>,
+    pub pos: Vec<Point>,
     /// Velocity relative to the tank [m/s].
     pub vel: Vec<Vec2>,
     /// Density [kg/m³].
@@ -43,7 +43,7 @@ pub struct ParticleStore {
 #[derive(Clone, Copy)]
 pub struct FieldView<'a> {
     /// Positions.
-    pub pos: &'a [Vec2],
+    pub pos: &'a [Point],
     /// Velocities.
     pub vel: &'a [Vec2],
     /// Densities.
@@ -86,7 +86,7 @@ impl ParticleStore {
         Self {
             id: (0..n as u32).collect(),
             slot_of_id: (0..n as u32).collect(),
-            pos: vec![Vec2::ZERO; n],
+            pos: vec![Point::ZERO; n],
             vel: vec![Vec2::ZERO; n],
             rho: vec![0.0; n],
             mass: vec![0.0; n],

@@ -6,7 +6,7 @@
 
 use crate::diagnostics::FailureKind;
 use crate::fluid::Fluid;
-use crate::math::wide;
+use crate::math::{narrow2, wide};
 use crate::particles::ParticleStore;
 use crate::plot::{Figure, Panel, Series};
 use crate::scene::{ApdVelocity, Motion, Scene, bundled};
@@ -176,7 +176,7 @@ fn noise_and_clumping(store: &ParticleStore, fluid: &Fluid, depth: f64) -> (f64,
             if i == j {
                 continue;
             }
-            let r = (store.pos[i] - store.pos[j]).length();
+            let r = narrow2(store.pos[i] - store.pos[j]).length();
             closest = closest.min(wide(r));
             if r < support {
                 interior &= store.phase[j] == crate::particles::Phase::Interior;

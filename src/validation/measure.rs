@@ -3,17 +3,14 @@
 //! and the hydrostatic errors. Each reads the cell-sorted [`ParticleStore`] after a step.
 
 use crate::fluid::Fluid;
-use crate::math::{Real, wide, wide2};
+use crate::math::{Real, wide};
 use crate::particles::{ParticleStore, Phase};
 use crate::tank::Tank;
 
 /// Surge-front distance from the left wall \[m\]: the largest particle x plus half a spacing
 /// (so it equals the column width a at t = 0, as Z = x/a = 1 in Martin & Moyce).
 pub fn surge_front(store: &ParticleStore, tank: &Tank, spacing: f64) -> f64 {
-    let front = store
-        .pos
-        .iter()
-        .fold(f64::NEG_INFINITY, |m, p| m.max(wide(p.x)));
+    let front = store.pos.iter().fold(f64::NEG_INFINITY, |m, p| m.max(p.x));
     front + 0.5 * spacing - wide(tank.left())
 }
 
@@ -24,7 +21,6 @@ pub fn surface_level(store: &ParticleStore, tank: &Tank, spacing: f64, margin: f
     let (mut sum, mut n) = (0.0, 0usize);
     let (left, right) = (wide(tank.left()), wide(tank.right()));
     for (p, phase) in store.pos.iter().zip(&store.phase) {
-        let p = wide2(*p);
         if *phase == Phase::FreeSurface && p.x > left + margin && p.x < right - margin {
             sum += p.y;
             n += 1;
@@ -40,7 +36,7 @@ pub fn pressure_at(store: &ParticleStore, fluid: &Fluid, point: glam::DVec2) -> 
     let reach2 = wide(fluid.kernel.support()).powi(2);
     let (mut num, mut den) = (0.0, 0.0);
     for k in 0..store.len() {
-        let d2 = (wide2(store.pos[k]) - point).length_squared();
+        let d2 = (store.pos[k] - point).length_squared();
         if d2 < reach2 {
             let w = wide(fluid.kernel.value(d2.sqrt() as Real) * store.mass[k] / store.rho[k]);
             num += w * wide(store.pressure[k]);
@@ -56,7 +52,7 @@ pub fn hydrostatic_pressure_error(store: &ParticleStore, fluid: &Fluid, depth: f
     let (mut err, mut norm) = (0.0, 0.0);
     let weight = wide(fluid.rest_density * fluid.gravity);
     for (p, pressure) in store.pos.iter().zip(&store.pressure) {
-        let exact = weight * (depth - wide(p.y));
+        let exact = weight * (depth - p.y);
         err += (wide(*pressure) - exact).powi(2);
         norm += exact * exact;
     }

@@ -76,7 +76,7 @@ pub fn run(level: Level) -> CaseRun {
         .map(|(p, pr)| {
             (
                 wide(*pr) / (wide(fluid.rest_density) * g * depth),
-                wide(p.y) / depth,
+                p.y / depth,
             )
         })
         .collect();
