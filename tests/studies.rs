@@ -79,9 +79,9 @@ fn quick_stability_study() {
         cfl.mode
     );
     // With c₀ far too low the run fails before the end, by whichever criterion comes first:
-    // its density deviation ends near the engine's bound of 0.1 (0.103 at 4.56 s with f64
-    // particle storage, stopped by the engine; 0.094 with f32, where the pressure noise
-    // crosses its criterion at 2.5 s first).
+    // its density deviation ends near the engine's bound of 0.1 (0.103 at 4.56 s in the f64
+    // build, stopped by the engine), and a run perturbed at round-off (an f32-rounded start)
+    // or built with f32 particle quantities crossed the pressure-noise criterion first.
     let c0 = by("c₀ = 10");
     assert!(c0.failed_at.is_some(), "c₀ = 10 did not fail: {}", c0.mode);
     // Without shifting the particles clump well before the end.
