@@ -67,11 +67,10 @@ pub fn read_elevation_probes(
         let (mut sum, mut count) = (0.0, 0u32);
         let mut highest = f64::NEG_INFINITY;
         for (pos, phase) in &particles {
-            let (x, z) = (pos.0.x, pos.0.y);
-            if (x - spec.x).abs() <= half {
-                highest = highest.max(z);
+            if (pos.0.x - spec.x).abs() <= half {
+                highest = highest.max(pos.0.y);
                 if *phase == Phase::FreeSurface {
-                    sum += z;
+                    sum += pos.0.y;
                     count += 1;
                 }
             }
