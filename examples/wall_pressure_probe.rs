@@ -9,7 +9,6 @@
 
 use slosh_ecs::fluid::Fluid;
 use slosh_ecs::prelude::*;
-use slosh_ecs::schedule::Step;
 
 /// The plugin: one resource and one system.
 struct WallPressureProbe {

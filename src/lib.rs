@@ -38,7 +38,7 @@ pub mod validation;
 #[path = "../systems/mod.rs"]
 pub mod systems;
 
-pub use schedule::{EvalSet, Evaluation, NeighbourSearch, SearchSet, StepSet};
+pub use schedule::{EvalSet, Evaluation, NeighbourSearch, SearchSet, Step, StepSet};
 pub use simulation::{Plugin, Simulation};
 
 /// The names most users and plugin authors need.
@@ -51,7 +51,7 @@ pub mod prelude {
         Density, Mass, ParticleId, ParticleStore, Phase, Position, Pressure, Velocity,
     };
     pub use crate::scene::Scene;
-    pub use crate::schedule::{EvalSet, Evaluation, NeighbourSearch, SearchSet, StepSet};
+    pub use crate::schedule::{EvalSet, Evaluation, NeighbourSearch, SearchSet, Step, StepSet};
     pub use crate::simulation::{Plugin, Simulation};
     pub use crate::tank::{Tank, TankKinematics};
     pub use bevy_ecs::prelude::*;

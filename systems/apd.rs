@@ -22,7 +22,6 @@ use crate::neighbours::NeighbourGrid;
 use crate::particles::{GhostParticles, ParticleStore, Phase};
 use crate::prelude::*;
 use crate::scene::ApdVelocity;
-use crate::schedule::Step;
 use rayon::prelude::*;
 
 /// APD shifting.

@@ -3,7 +3,6 @@
 
 use crate::particles::ParticleStore;
 use crate::prelude::*;
-use crate::schedule::Evaluation;
 
 /// Adds gravity and the tank-frame inertial force to every particle's acceleration.
 pub struct BodyForcePlugin;

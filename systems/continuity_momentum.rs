@@ -14,7 +14,6 @@ use crate::neighbours::NeighbourGrid;
 use crate::particles::{GhostParticles, ParticleStore};
 use crate::prelude::*;
 use crate::scene::ArtificialViscosity;
-use crate::schedule::Evaluation;
 use rayon::prelude::*;
 
 /// The pair loop of the right-hand side.

@@ -12,7 +12,6 @@ use crate::fluid::Fluid;
 use crate::neighbours::NeighbourGrid;
 use crate::particles::{GhostParticles, ParticleStore};
 use crate::prelude::*;
-use crate::schedule::Step;
 use rayon::prelude::*;
 
 /// Shepard density filter.

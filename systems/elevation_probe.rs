@@ -13,7 +13,6 @@ use crate::math::wide;
 use crate::particles::{Phase, Position};
 use crate::prelude::*;
 use crate::scene::ProbeSpec;
-use crate::schedule::Step;
 
 /// The elevation probes of a scene.
 pub struct ElevationProbePlugin {

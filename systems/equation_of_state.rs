@@ -7,7 +7,6 @@
 use crate::fluid::Fluid;
 use crate::particles::{ParticleStore, Phase};
 use crate::prelude::*;
-use crate::schedule::Evaluation;
 use rayon::prelude::*;
 
 /// Pressure and sound speed from density.

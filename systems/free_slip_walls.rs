@@ -30,7 +30,6 @@ use crate::neighbours::NeighbourGrid;
 use crate::particles::{GhostParticles, ParticleStore};
 use crate::prelude::*;
 use crate::scene::WallPressure;
-use crate::schedule::{Evaluation, Step};
 use crate::tank::Mirror;
 
 /// Mirror ghosts across the bottom, side walls and roof.

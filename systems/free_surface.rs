@@ -18,7 +18,6 @@ use crate::neighbours::NeighbourGrid;
 use crate::particles::{GhostParticles, ParticleStore, Phase};
 use crate::prelude::*;
 use crate::scene::SurfacePressure;
-use crate::schedule::Step;
 use rayon::prelude::*;
 
 /// Detects the free surface.

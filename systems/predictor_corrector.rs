@@ -9,7 +9,6 @@
 use crate::clock::SimClock;
 use crate::particles::ParticleStore;
 use crate::prelude::*;
-use crate::schedule::Step;
 use rayon::prelude::*;
 
 /// The predictor-corrector integrator.

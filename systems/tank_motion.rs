@@ -6,7 +6,6 @@
 
 use crate::clock::SimClock;
 use crate::prelude::*;
-use crate::schedule::{Evaluation, Step};
 
 /// Sways the tank.
 pub struct SwayMotionPlugin {

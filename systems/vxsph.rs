@@ -13,7 +13,6 @@
 use crate::neighbours::NeighbourGrid;
 use crate::particles::{GhostParticles, ParticleStore, Phase};
 use crate::prelude::*;
-use crate::schedule::Step;
 use rayon::prelude::*;
 
 /// VXSPH in the free-surface layer.

@@ -4,7 +4,6 @@
 
 use slosh_ecs::particles::{Mass, ParticleId, ParticleStore, Velocity};
 use slosh_ecs::prelude::*;
-use slosh_ecs::schedule::Step;
 
 mod common;
 

@@ -3,7 +3,6 @@
 
 use slosh_ecs::output::{McapOutputPlugin, RunMetadata};
 use slosh_ecs::prelude::*;
-use slosh_ecs::schedule::Step;
 
 mod common;
 
