@@ -134,3 +134,12 @@ pub struct TankKinematics {
     /// Acceleration ẍ_T [m/s²].
     pub acceleration: f64,
 }
+
+impl TankKinematics {
+    /// The body force per unit mass in the tank's frame, f = (−ẍ_T, −g): gravity and the
+    /// inertial force of the tank's acceleration (the momentum equation's source term, and
+    /// the pressure gradient the free-slip ghosts continue into the walls).
+    pub fn body_force(&self, gravity: Real) -> Vec2 {
+        Vec2::new(-self.acceleration as Real, -gravity)
+    }
+}

@@ -13,7 +13,7 @@ impl Plugin for BodyForcePlugin {
     }
 }
 
-/// acc += (−ẍ_T, −g). A sequential loop: on two threads rayon's default split of this
+/// acc += f, f = (−ẍ_T, −g) ([`TankKinematics::body_force`]). A sequential loop: on two threads rayon's default split of this
 /// one-add-per-particle loop took 21–25 µs per step against 5 µs on one (`bench
 /// --profile`), the task hand-offs costing more than the adds.
 pub fn body_force(
@@ -21,7 +21,7 @@ pub fn body_force(
     fluid: Res<crate::fluid::Fluid>,
     tank: Res<TankKinematics>,
 ) {
-    let f = Vec2::new(-tank.acceleration as Real, -fluid.gravity);
+    let f = tank.body_force(fluid.gravity);
     for a in &mut store.acc {
         *a += f;
     }

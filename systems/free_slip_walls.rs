@@ -141,7 +141,7 @@ pub fn mirror_ghosts(
     tank: Res<TankKinematics>,
 ) {
     let body_force = match rule.0 {
-        WallPressure::BodyForce => Some(Vec2::new(-tank.acceleration as Real, -fluid.gravity)),
+        WallPressure::BodyForce => Some(tank.body_force(fluid.gravity)),
         WallPressure::Mirror => None,
     };
     ghosts.mirror_from(&store, body_force);
