@@ -59,17 +59,22 @@ pub fn detect_free_surface(
     let threshold = settings.threshold;
     let rho0 = fluid.rest_density;
     let (view, out) = store.split();
-    // The count is symmetric in the pair: each fluid pair is counted once, for both.
+    // The count is symmetric in the pair: each fluid pair is counted once, for both. Every
+    // listed pair adds its in-support test (0 or 1) without a branch: in developed flow the
+    // test is unpredictable and its mispredictions doubled this pass's cost.
+    let r2max = grid.support * grid.support;
+    let inside = move |r2: Real| u32::from(r2 < r2max) & u32::from(r2 > 0.0);
     out.neighbour_count.fill(0);
-    grid.for_each_pair(
+    grid.for_each_listed_pair(
         view.pos,
         &ghosts.pos,
         out.neighbour_count,
-        |n_i, n_j, _, _, _, _| {
-            *n_i += 1;
-            *n_j += 1;
+        |n_i, n_j, _, _, _, r2| {
+            let k = inside(r2);
+            *n_i += k;
+            *n_j += k;
         },
-        |n_i, _, _, _, _| *n_i += 1,
+        |n_i, _, _, _, r2| *n_i += inside(r2),
     );
     out.neighbour_count
         .par_iter()

@@ -361,6 +361,44 @@ impl NeighbourGrid {
     /// evaluated once and added to both particles (symmetric pairs, half the work of
     /// [`Self::for_each_neighbour`] for an antisymmetric interaction).
     ///
+    /// Parallel without locks and deterministic, as [`Self::for_each_listed_pair`], which it
+    /// calls with the support test in front of the pair bodies.
+    #[inline(always)]
+    pub fn for_each_pair<S: Copy + Send + Sync>(
+        &self,
+        positions: &[Point],
+        ghost_positions: &[Point],
+        sums: &mut [S],
+        pair: impl Fn(&mut S, &mut S, usize, usize, Vec2, Real) + Sync,
+        ghost_pair: impl Fn(&mut S, usize, usize, Vec2, Real) + Sync,
+    ) {
+        let r2max = self.support * self.support;
+        self.for_each_listed_pair(
+            positions,
+            ghost_positions,
+            sums,
+            #[inline(always)]
+            |s_i, s_j, i, j, r_ij, r2| {
+                if r2 < r2max && r2 > 0.0 {
+                    pair(s_i, s_j, i, j, r_ij, r2.sqrt());
+                }
+            },
+            #[inline(always)]
+            |s_i, i, j, r_ij, r2| {
+                if r2 < r2max && r2 > 0.0 {
+                    ghost_pair(s_i, i, j, r_ij, r2.sqrt());
+                }
+            },
+        );
+    }
+
+    /// Visits every *listed* pair once, within the support or in the skin beyond it, as
+    /// `pair(sᵢ, sⱼ, i, j, rᵢⱼ, r²)` with i < j (fluid pairs) and `ghost_pair(sᵢ, i, j, rᵢⱼ,
+    /// r²)` (a fluid particle and a ghost): the pair bodies decide themselves what a pair
+    /// beyond the support (r² ≥ support², or r² = 0) adds, which lets a cheap body add it
+    /// without a branch (the free-surface count: in developed flow the in-support test is a
+    /// coin the branch predictor cannot learn, docs/performance.md).
+    ///
     /// Parallel without locks and deterministic: a particle's fluid neighbours lie in its own
     /// cell column and the two beside it, so one task per column, bottom to top in slot
     /// order, touches only the entries of three columns; tasks whose columns are at most two
@@ -369,7 +407,7 @@ impl NeighbourGrid {
     /// `column_schedule`). Every entry so receives its terms in the same order whatever the
     /// thread count. `positions` are the current positions (the lists' validity as in
     /// [`Self::for_each_neighbour`]).
-    pub fn for_each_pair<S: Copy + Send + Sync>(
+    pub fn for_each_listed_pair<S: Copy + Send + Sync>(
         &self,
         positions: &[Point],
         ghost_positions: &[Point],
@@ -383,7 +421,6 @@ impl NeighbourGrid {
             self.bounds.len(),
             "one position per listed slot"
         );
-        let r2max = self.support * self.support;
         let shared = SharedSums(sums.as_mut_ptr());
         let shared = &shared;
         let column = |cx: usize| {
@@ -398,19 +435,20 @@ impl NeighbourGrid {
                     for &j in &list[b.upper as usize..b.ghost as usize] {
                         let j = j as usize;
                         let r_ij = narrow2(p - positions[j]);
-                        let r2 = r_ij.length_squared();
-                        if r2 < r2max && r2 > 0.0 {
-                            // SAFETY: j ≠ i lies within one column of this task's.
-                            pair(&mut s_i, unsafe { shared.get(j) }, i, j, r_ij, r2.sqrt());
-                        }
+                        // SAFETY: j ≠ i lies within one column of this task's.
+                        pair(
+                            &mut s_i,
+                            unsafe { shared.get(j) },
+                            i,
+                            j,
+                            r_ij,
+                            r_ij.length_squared(),
+                        );
                     }
                     for &j in &list[b.ghost as usize..b.end as usize] {
                         let j = j as usize;
                         let r_ij = narrow2(p - ghost_positions[j]);
-                        let r2 = r_ij.length_squared();
-                        if r2 < r2max && r2 > 0.0 {
-                            ghost_pair(&mut s_i, i, j, r_ij, r2.sqrt());
-                        }
+                        ghost_pair(&mut s_i, i, j, r_ij, r_ij.length_squared());
                     }
                     // SAFETY: as for the read.
                     unsafe { shared.write(i, s_i) };
@@ -604,6 +642,41 @@ mod tests {
                 "slot {i}: {s:?} {direct:?}"
             );
         }
+    }
+
+    #[test]
+    fn listed_pairs_hold_the_pairs_within_the_support_and_the_skin_beyond_it() {
+        let (grid, pos, ghosts) = cloud(60, 20, None);
+        let r2max = grid.support * grid.support;
+        let reach2 = (grid.support + grid.skin).powi(2);
+        // (listed, within the support) per slot, from the listed traversal.
+        let mut listed = vec![(0u32, 0u32); pos.len()];
+        let inside = |r2: Real| u32::from(r2 < r2max && r2 > 0.0);
+        grid.for_each_listed_pair(
+            &pos,
+            &ghosts,
+            &mut listed,
+            |s_i, s_j, i, j, r_ij, r2| {
+                assert!(i < j);
+                assert_eq!(r2, r_ij.length_squared());
+                assert!(r2 < reach2, "listed beyond support + skin");
+                for s in [&mut *s_i, s_j] {
+                    s.0 += 1;
+                    s.1 += inside(r2);
+                }
+            },
+            |s_i, _, _, _, r2| {
+                assert!(r2 < reach2, "ghost listed beyond support + skin");
+                s_i.0 += 1;
+                s_i.1 += inside(r2);
+            },
+        );
+        let counted = pair_sums(&grid, &pos, &ghosts);
+        let total_listed: u32 = listed.iter().map(|s| s.0).sum();
+        assert_eq!(total_listed as usize, grid.listed_pairs());
+        assert!(listed.iter().zip(&counted).all(|(l, c)| l.1 == c.count));
+        // The skin holds pairs beyond the support: the listed traversal sees them.
+        assert!(listed.iter().any(|l| l.0 > l.1));
     }
 
     #[test]
