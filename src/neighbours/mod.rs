@@ -282,11 +282,15 @@ impl NeighbourGrid {
             for z in z0..=z1 {
                 let row = z * nx;
                 let (begin, end) = (starts[row + x0] as usize, starts[row + x1 + 1] as usize);
+                // Every candidate is written and the end advanced by the test, without a
+                // branch: in a moving flow the test is unpredictable.
+                let mut len = out.len();
+                out.resize(len + (end - begin), 0);
                 for (j, &q) in pos.iter().enumerate().take(end).skip(begin) {
-                    if j != skip && (p - q).length_squared() < reach2 {
-                        out.push(j as u32);
-                    }
+                    out[len] = j as u32;
+                    len += usize::from(j != skip) & usize::from((p - q).length_squared() < reach2);
                 }
+                out.truncate(len);
             }
             out.len() as u32
         };
