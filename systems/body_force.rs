@@ -13,9 +13,9 @@ impl Plugin for BodyForcePlugin {
     }
 }
 
-/// acc += f, f = (−ẍ_T, −g) ([`TankKinematics::body_force`]). A sequential loop: on two threads rayon's default split of this
-/// one-add-per-particle loop took 21–25 µs per step against 5 µs on one (`bench
-/// --profile`), the task hand-offs costing more than the adds.
+/// acc += f, f = (−ẍ_T, −g) ([`TankKinematics::body_force`]). A sequential loop: on two
+/// threads rayon's default split of this one-add-per-particle loop took 21–25 µs per step
+/// against 5 µs on one (`bench --profile`), the task hand-offs costing more than the adds.
 pub fn body_force(
     mut store: ResMut<ParticleStore>,
     fluid: Res<crate::fluid::Fluid>,
