@@ -6,7 +6,7 @@
 //! f32 -- …`), 14 % faster on Case 1. Everything that accumulates over the run or over the
 //! particles stays `f64` in both builds: the clock, the scene's parameters, the tank motion,
 //! the run statistics, the probes and the validation's analysis. Why positions are kept in
-//! `f64`, and why `f32` is not yet the default: `docs/performance.md`, "Precision".
+//! `f64`, and why `f32` is not the default: `docs/performance.md`, "Precision".
 
 /// The floating-point type of every particle quantity.
 #[cfg(feature = "f32")]

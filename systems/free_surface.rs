@@ -62,8 +62,7 @@ pub fn detect_free_surface(
     // The count is symmetric in the pair: each fluid pair is counted once, for both. Every
     // listed pair adds its in-support test (0 or 1) without a branch: in developed flow the
     // test is unpredictable and its mispredictions doubled this pass's cost.
-    let r2max = grid.support * grid.support;
-    let inside = move |r2: Real| u32::from(r2 < r2max) & u32::from(r2 > 0.0);
+    let inside = |r2: Real| u32::from(grid.in_support(r2));
     out.neighbour_count.fill(0);
     grid.for_each_listed_pair(
         view.pos,

@@ -322,6 +322,14 @@ impl NeighbourGrid {
             });
     }
 
+    /// Whether a pair at squared distance `r2` interacts: within the support and not at the
+    /// same point. Both tests are evaluated (no short circuit), so that a caller adding the
+    /// result as a number gets no branch.
+    #[inline(always)]
+    pub fn in_support(&self, r2: Real) -> bool {
+        (r2 < self.support * self.support) & (r2 > 0.0)
+    }
+
     /// Entries in this step's neighbour lists (pairs within support + skin).
     pub fn listed_pairs(&self) -> usize {
         self.bounds.iter().map(|b| (b.end - b.fluid) as usize).sum()
@@ -340,7 +348,6 @@ impl NeighbourGrid {
         ghosts: &FieldView<'_>,
         mut f: impl FnMut(&FieldView<'_>, usize, Vec2, Real),
     ) {
-        let r2max = self.support * self.support;
         let list = &self.lists[i / LIST_BLOCK];
         let b = self.bounds[i];
         for (range, view) in [
@@ -352,7 +359,7 @@ impl NeighbourGrid {
                 let j = j as usize;
                 let r_ij = narrow2(p - view.pos[j]);
                 let r2 = r_ij.length_squared();
-                if r2 < r2max && r2 > 0.0 {
+                if self.in_support(r2) {
                     f(view, j, r_ij, r2.sqrt());
                 }
             }
@@ -376,20 +383,19 @@ impl NeighbourGrid {
         pair: impl Fn(&mut S, &mut S, usize, usize, Vec2, Real) + Sync,
         ghost_pair: impl Fn(&mut S, usize, usize, Vec2, Real) + Sync,
     ) {
-        let r2max = self.support * self.support;
         self.for_each_listed_pair(
             positions,
             ghost_positions,
             sums,
             #[inline(always)]
             |s_i, s_j, i, j, r_ij, r2| {
-                if r2 < r2max && r2 > 0.0 {
+                if self.in_support(r2) {
                     pair(s_i, s_j, i, j, r_ij, r2.sqrt());
                 }
             },
             #[inline(always)]
             |s_i, i, j, r_ij, r2| {
-                if r2 < r2max && r2 > 0.0 {
+                if self.in_support(r2) {
                     ghost_pair(s_i, i, j, r_ij, r2.sqrt());
                 }
             },
@@ -651,11 +657,10 @@ mod tests {
     #[test]
     fn listed_pairs_hold_the_pairs_within_the_support_and_the_skin_beyond_it() {
         let (grid, pos, ghosts) = cloud(60, 20, None);
-        let r2max = grid.support * grid.support;
         let reach2 = (grid.support + grid.skin).powi(2);
         // (listed, within the support) per slot, from the listed traversal.
         let mut listed = vec![(0u32, 0u32); pos.len()];
-        let inside = |r2: Real| u32::from(r2 < r2max && r2 > 0.0);
+        let inside = |r2: Real| u32::from(grid.in_support(r2));
         grid.for_each_listed_pair(
             &pos,
             &ghosts,
