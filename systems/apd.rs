@@ -162,12 +162,12 @@ pub fn apd(
         view.pos,
         ghost_view.pos,
         &mut params.sums,
-        |s_i, s_j, i, j, r_ij, r| {
+        move |s_i, s_j, i, j, r_ij, r| {
             let t = ApdSum::pair(view.vel[i], view.vel[j], r_ij, r, local.then_some(&kernel));
             s_i.add(&t);
             s_j.add_mirrored(&t);
         },
-        |s_i, i, j, r_ij, r| {
+        move |s_i, i, j, r_ij, r| {
             let t = ApdSum::pair(
                 view.vel[i],
                 ghost_view.vel[j],

@@ -62,18 +62,19 @@ pub fn detect_free_surface(
     // The count is symmetric in the pair: each fluid pair is counted once, for both. Every
     // listed pair adds its in-support test (0 or 1) without a branch: in developed flow the
     // test is unpredictable and its mispredictions doubled this pass's cost.
-    let inside = |r2: Real| u32::from(grid.in_support(r2));
+    let in_support = grid.support_test();
+    let inside = move |r2: Real| u32::from(in_support(r2));
     out.neighbour_count.fill(0);
     grid.for_each_listed_pair(
         view.pos,
         &ghosts.pos,
         out.neighbour_count,
-        |n_i, n_j, _, _, _, r2| {
+        move |n_i, n_j, _, _, _, r2| {
             let k = inside(r2);
             *n_i += k;
             *n_j += k;
         },
-        |n_i, _, _, _, r2| *n_i += inside(r2),
+        move |n_i, _, _, _, r2| *n_i += inside(r2),
     );
     out.neighbour_count
         .par_iter()

@@ -327,7 +327,15 @@ impl NeighbourGrid {
     /// result as a number gets no branch.
     #[inline(always)]
     pub fn in_support(&self, r2: Real) -> bool {
-        (r2 < self.support * self.support) & (r2 > 0.0)
+        self.support_test()(r2)
+    }
+
+    /// [`Self::in_support`] as a closure holding the support² itself, for the pair bodies of
+    /// [`Self::for_each_listed_pair`], which capture by value.
+    #[inline(always)]
+    pub fn support_test(&self) -> impl Fn(Real) -> bool + Copy + Send + Sync + use<> {
+        let support2 = self.support * self.support;
+        move |r2| (r2 < support2) & (r2 > 0.0)
     }
 
     /// Entries in this step's neighbour lists (pairs within support + skin).
@@ -383,19 +391,20 @@ impl NeighbourGrid {
         pair: impl Fn(&mut S, &mut S, usize, usize, Vec2, Real) + Sync,
         ghost_pair: impl Fn(&mut S, usize, usize, Vec2, Real) + Sync,
     ) {
+        let inside = self.support_test();
         self.for_each_listed_pair(
             positions,
             ghost_positions,
             sums,
             #[inline(always)]
-            |s_i, s_j, i, j, r_ij, r2| {
-                if self.in_support(r2) {
+            move |s_i, s_j, i, j, r_ij, r2| {
+                if inside(r2) {
                     pair(s_i, s_j, i, j, r_ij, r2.sqrt());
                 }
             },
             #[inline(always)]
-            |s_i, i, j, r_ij, r2| {
-                if self.in_support(r2) {
+            move |s_i, i, j, r_ij, r2| {
+                if inside(r2) {
                     ghost_pair(s_i, i, j, r_ij, r2.sqrt());
                 }
             },
@@ -408,6 +417,13 @@ impl NeighbourGrid {
     /// beyond the support (r² ≥ support², or r² = 0) adds, which lets a cheap body add it
     /// without a branch (the free-surface count: in developed flow the in-support test is a
     /// coin the branch predictor cannot learn, docs/performance.md).
+    ///
+    /// Pass the bodies as `move` closures holding copies (slices, constants, the
+    /// [`Self::support_test`]), not references: the traversal, a function of its own per
+    /// column task, then holds them in its own frame, where the compiler knows that the
+    /// stores to sⱼ cannot change them; what a body reaches through a captured reference it
+    /// must load again, with its bounds checks, after every such store (docs/performance.md,
+    /// "Pair bodies by value": a quarter of the rates pass).
     ///
     /// Parallel without locks and deterministic: a particle's fluid neighbours lie in its own
     /// cell column and the two beside it, so one task per column, bottom to top in slot
@@ -432,8 +448,7 @@ impl NeighbourGrid {
             "one position per listed slot"
         );
         let shared = SharedSums(sums.as_mut_ptr());
-        let shared = &shared;
-        let column = |cx: usize| {
+        let column = move |cx: usize| {
             for cz in 0..self.nz {
                 let cell = cz * self.nx + cx;
                 for i in self.fluid_start[cell] as usize..self.fluid_start[cell + 1] as usize {
