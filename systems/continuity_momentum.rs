@@ -54,9 +54,14 @@ pub struct RateSum {
     div: Real,
 }
 
-/// Per-slot scratch of [`continuity_momentum`] (kept between evaluations: no allocation).
+/// Per-slot scratch of [`continuity_momentum`] (kept between evaluations: no allocation):
+/// the sums, and the packed sides of the fluid particles and of the ghosts.
 #[derive(Resource, Debug, Default)]
-pub struct RateSums(Vec<RateSum>);
+pub struct RateSums {
+    sums: Vec<RateSum>,
+    fluid: Vec<Side>,
+    ghosts: Vec<Side>,
+}
 
 /// What one pair contributes, for both of its particles: ∇ᵢWᵢⱼ, the momentum factor
 /// pᵢ/ρᵢ² + pⱼ/ρⱼ² + Πᵢⱼ and the continuity factor uᵢⱼ·∇ᵢWᵢⱼ. Each particle weights them
@@ -68,24 +73,42 @@ struct PairTerm {
     continuity: Real,
 }
 
-/// Fields of one side of a pair.
-#[derive(Clone, Copy)]
+/// What one side of a pair contributes, packed per particle before the pair loop, with
+/// its pressure term pᵢ/ρᵢ² and volume mᵢ/ρᵢ (two divisions per particle instead of per
+/// pair): a neighbour's fields are then one array entry, one bounds check
+/// (docs/performance.md, "Pair bodies by value").
+#[derive(Clone, Copy, Debug, Default)]
 struct Side {
     vel: Vec2,
     rho: Real,
     c: Real,
     pressure_term: Real,
+    mass: Real,
+    volume: Real,
 }
 
 impl Side {
     #[inline(always)]
     fn of(view: &crate::particles::FieldView<'_>, k: usize) -> Self {
+        let (rho, mass) = (view.rho[k], view.mass[k]);
         Self {
             vel: view.vel[k],
-            rho: view.rho[k],
+            rho,
             c: view.sound_speed[k],
-            pressure_term: view.pressure_term[k],
+            pressure_term: view.pressure[k] / (rho * rho),
+            mass,
+            volume: mass / rho,
         }
+    }
+
+    /// Packs every particle of `view` into `out` (its length, no allocation once grown).
+    fn pack(view: &crate::particles::FieldView<'_>, out: &mut Vec<Self>) {
+        let view = view.trimmed();
+        out.resize(view.pos.len(), Self::default());
+        out.par_iter_mut()
+            .enumerate()
+            .with_min_len(512)
+            .for_each(|(k, side)| *side = Self::of(&view, k));
     }
 }
 
@@ -139,30 +162,32 @@ pub fn continuity_momentum(
         theta_h2: viscosity.theta * kernel.h() * kernel.h(),
         alpha: viscosity.alpha,
     };
-    let sums = &mut sums.0;
+    let scratch = &mut *sums;
+    Side::pack(&store.fields(), &mut scratch.fluid);
+    Side::pack(&ghosts.fields(), &mut scratch.ghosts);
+    let sums = &mut scratch.sums;
     sums.clear();
     sums.resize(store.len(), RateSum::default());
-    {
-        let view = store.fields().trimmed();
-        let ghost_view = ghosts.fields().trimmed();
-        grid.for_each_pair(
-            view.pos,
-            ghost_view.pos,
-            sums,
-            |s_i, s_j, i, j, r_ij, r| {
-                let t = PairTerm::of(&k, Side::of(&view, i), Side::of(&view, j), r_ij, r);
-                s_i.acc -= t.grad * (view.mass[j] * t.momentum);
-                s_j.acc += t.grad * (view.mass[i] * t.momentum);
-                s_i.div += view.volume[j] * t.continuity;
-                s_j.div += view.volume[i] * t.continuity;
-            },
-            |s_i, i, j, r_ij, r| {
-                let t = PairTerm::of(&k, Side::of(&view, i), Side::of(&ghost_view, j), r_ij, r);
-                s_i.acc -= t.grad * (ghost_view.mass[j] * t.momentum);
-                s_i.div += ghost_view.volume[j] * t.continuity;
-            },
-        );
-    }
+    let (fluid_sides, ghost_sides) = (&scratch.fluid[..], &scratch.ghosts[..]);
+    grid.for_each_pair(
+        &store.pos,
+        &ghosts.pos,
+        sums,
+        move |s_i, s_j, i, j, r_ij, r| {
+            let (a, b) = (fluid_sides[i], fluid_sides[j]);
+            let t = PairTerm::of(&k, a, b, r_ij, r);
+            s_i.acc -= t.grad * (b.mass * t.momentum);
+            s_j.acc += t.grad * (a.mass * t.momentum);
+            s_i.div += b.volume * t.continuity;
+            s_j.div += a.volume * t.continuity;
+        },
+        move |s_i, i, j, r_ij, r| {
+            let (a, b) = (fluid_sides[i], ghost_sides[j]);
+            let t = PairTerm::of(&k, a, b, r_ij, r);
+            s_i.acc -= t.grad * (b.mass * t.momentum);
+            s_i.div += b.volume * t.continuity;
+        },
+    );
     let (view, out) = store.split();
     out.acc
         .par_iter_mut()

@@ -1,5 +1,4 @@
-//! Tait equation of state (paper Eq. 4) and the local speed of sound, for every particle,
-//! with the per-particle factors p/ρ² and m/ρ the pair loop reads.
+//! Tait equation of state (paper Eq. 4) and the local speed of sound, for every particle.
 //!
 //! With the zero-pressure condition on (the paper's dynamic free-surface condition),
 //! free-surface particles get p = 0.
@@ -40,28 +39,22 @@ pub fn equation_of_state(
     let eos = fluid.equation_of_state();
     let ParticleStore {
         rho,
-        mass,
         phase,
         pressure,
         sound_speed,
-        pressure_term,
-        volume,
         ..
     } = &mut *store;
     pressure
         .par_iter_mut()
         .zip(sound_speed.par_iter_mut())
-        .zip(pressure_term.par_iter_mut().zip(volume.par_iter_mut()))
-        .zip(rho.par_iter().zip(mass.par_iter().zip(phase.par_iter())))
+        .zip(rho.par_iter().zip(phase.par_iter()))
         .with_min_len(256)
-        .for_each(|(((p, c), (term, vol)), (&rho, (&m, &phase)))| {
+        .for_each(|((p, c), (&rho, &phase))| {
             *c = eos.sound_speed(rho);
             *p = if zero_surface && phase == Phase::FreeSurface {
                 0.0
             } else {
                 eos.pressure(rho)
             };
-            *term = *p / (rho * rho);
-            *vol = m / rho;
         });
 }

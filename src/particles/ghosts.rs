@@ -28,10 +28,6 @@ pub struct GhostParticles {
     pub pressure: Vec<Real>,
     /// Source sound speed.
     pub sound_speed: Vec<Real>,
-    /// p/ρ² with the ghost's own pressure.
-    pub pressure_term: Vec<Real>,
-    /// m/ρ.
-    pub volume: Vec<Real>,
 }
 
 impl GhostParticles {
@@ -54,8 +50,6 @@ impl GhostParticles {
             mass: &self.mass,
             pressure: &self.pressure,
             sound_speed: &self.sound_speed,
-            pressure_term: &self.pressure_term,
-            volume: &self.volume,
         }
     }
 
@@ -70,8 +64,6 @@ impl GhostParticles {
         self.mass.resize(n, 0.0);
         self.pressure.resize(n, 0.0);
         self.sound_speed.resize(n, 0.0);
-        self.pressure_term.resize(n, 0.0);
-        self.volume.resize(n, 0.0);
     }
 
     /// Refreshes every ghost from its source: mirrored position and velocity, copied density,
@@ -97,8 +89,6 @@ impl GhostParticles {
                 None => p,
             };
             self.pressure[g] = p;
-            self.pressure_term[g] = p / (rho * rho);
-            self.volume[g] = store.mass[s] / rho;
             self.sound_speed[g] = store.sound_speed[s];
         }
     }

@@ -24,10 +24,6 @@ pub struct ParticleStore {
     pub pressure: Vec<Real>,
     /// Local speed of sound cᵢ = c₀ (ρᵢ/ρ₀)^((γ−1)/2) [m/s].
     pub sound_speed: Vec<Real>,
-    /// pᵢ/ρᵢ², the momentum equation's pressure term, set with the pressure.
-    pub pressure_term: Vec<Real>,
-    /// mᵢ/ρᵢ, the particle's volume, set with the pressure.
-    pub volume: Vec<Real>,
     /// Free-surface / interior.
     pub phase: Vec<Phase>,
     /// Number of neighbours (fluid and ghost) inside the support, self excluded.
@@ -54,10 +50,6 @@ pub struct FieldView<'a> {
     pub pressure: &'a [Real],
     /// Sound speeds.
     pub sound_speed: &'a [Real],
-    /// p/ρ² (valid after the equation of state of the running evaluation).
-    pub pressure_term: &'a [Real],
-    /// m/ρ (valid after the equation of state of the running evaluation).
-    pub volume: &'a [Real],
 }
 
 impl FieldView<'_> {
@@ -74,8 +66,6 @@ impl FieldView<'_> {
             mass: &self.mass[..n],
             pressure: &self.pressure[..n],
             sound_speed: &self.sound_speed[..n],
-            pressure_term: &self.pressure_term[..n],
-            volume: &self.volume[..n],
         }
     }
 }
@@ -92,8 +82,6 @@ impl ParticleStore {
             mass: vec![0.0; n],
             pressure: vec![0.0; n],
             sound_speed: vec![0.0; n],
-            pressure_term: vec![0.0; n],
-            volume: vec![0.0; n],
             phase: vec![Phase::Interior; n],
             neighbour_count: vec![0; n],
             acc: vec![Vec2::ZERO; n],
@@ -120,8 +108,6 @@ impl ParticleStore {
             mass: &self.mass,
             pressure: &self.pressure,
             sound_speed: &self.sound_speed,
-            pressure_term: &self.pressure_term,
-            volume: &self.volume,
         }
     }
 
@@ -136,8 +122,6 @@ impl ParticleStore {
             mass,
             pressure,
             sound_speed,
-            pressure_term,
-            volume,
             acc,
             drho,
             neighbour_count,
@@ -152,8 +136,6 @@ impl ParticleStore {
                 mass,
                 pressure,
                 sound_speed,
-                pressure_term,
-                volume,
             },
             PairResults {
                 acc,
