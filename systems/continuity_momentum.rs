@@ -130,12 +130,12 @@ impl PairTerm {
         let grad = k.kernel.gradient(r_ij, r);
         let u_ij = a.vel - b.vel;
         let dot = u_ij.dot(r_ij);
-        // Πᵢⱼ = −α μᵢⱼ (cᵢ + cⱼ)/(ρᵢ + ρⱼ), μᵢⱼ = h uᵢⱼ·rᵢⱼ/(r² + θh²), one division.
-        let pi_ij = if dot < 0.0 && k.alpha > 0.0 {
-            -k.alpha * k.h * dot * (a.c + b.c) / ((r2 + k.theta_h2) * (a.rho + b.rho))
-        } else {
-            0.0
-        };
+        // Πᵢⱼ = −α μᵢⱼ (cᵢ + cⱼ)/(ρᵢ + ρⱼ), μᵢⱼ = h uᵢⱼ·rᵢⱼ/(r² + θh²), one division; zero
+        // for receding pairs through min(uᵢⱼ·rᵢⱼ, 0), without a branch: whether a pair
+        // approaches is a coin toss in a moving flow, and a mispredicted branch costs more
+        // than the division (docs/performance.md, "Pair bodies by value").
+        let pi_ij =
+            -k.alpha * k.h * dot.min(0.0) * (a.c + b.c) / ((r2 + k.theta_h2) * (a.rho + b.rho));
         Self {
             grad,
             momentum: a.pressure_term + b.pressure_term + pi_ij,
