@@ -34,6 +34,7 @@ pub mod simulation;
 pub mod studies;
 pub mod tank;
 pub mod validation;
+pub mod workers;
 
 #[path = "../systems/mod.rs"]
 pub mod systems;

@@ -173,11 +173,14 @@ impl Simulation {
     }
 
     /// Advances one time step. A failure detected during the step is returned (and stays in
-    /// [`RunStatus`]); the state is then that of the failed step.
+    /// [`RunStatus`]); the state is then that of the failed step. Run inside a rayon pool
+    /// (as the command line does), the pool's other workers stay awake through the step
+    /// ([`crate::workers`]).
     pub fn step(&mut self) -> Result<(), Diagnosis> {
         self.initialise()?;
         self.status()?;
-        self.world.run_schedule(Step);
+        let world = &mut self.world;
+        crate::workers::with_workers_awake(|| world.run_schedule(Step));
         self.status()
     }
 
