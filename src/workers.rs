@@ -5,13 +5,15 @@
 //! spins briefly and then sleeps; the next region must wake it (a futex wake, 10–30 µs on
 //! this project's machine) and, at its end, the thread that waits for the other's half may
 //! have gone to sleep too. Stamped inside the pair passes, that hand-off was 40–50 µs per
-//! pass on two threads (docs/performance.md, "What is left"), about a tenth of the step.
+//! pass on two threads, 160–200 µs of a 2.5 ms step.
 //!
 //! [`with_workers_awake`] runs the step beside one job per other worker that, until the step
-//! is done, executes whatever jobs the step's regions offer and spins between them: each
-//! region's work is taken within a microsecond. The workers' cores are then busy for the
-//! whole step, as they would be anyway for its parallel part; between steps (output,
-//! checkpoints) they sleep as before. Nothing changes in what is computed.
+//! is done, executes whatever jobs the step's regions offer and spins between them, so no
+//! region waits for a wake-up. The workers' cores are then busy for the whole step; the CPU
+//! time measured the same as before, rayon's own idle spinning and futex calls having cost
+//! about as much. Between steps (output, checkpoints) the workers sleep as before. Nothing
+//! changes in what is computed (docs/performance.md, "Workers kept awake through the step":
+//! Case 1 +9 % from rest and +10 % developed on two threads).
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
