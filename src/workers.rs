@@ -8,8 +8,11 @@
 //! pass on two threads, 160–200 µs of a 2.5 ms step.
 //!
 //! [`with_workers_awake`] runs the step beside one job per other worker that, until the step
-//! is done, executes whatever jobs the step's regions offer and spins between them, so no
-//! region waits for a wake-up. The workers' cores are then busy for the whole step; the CPU
+//! is done, executes whatever jobs the step's regions offer and, between them, yields its
+//! core to the operating system (`sched_yield`, back at once when nothing else wants the
+//! core), so no region waits for a wake-up. Yielding, not spinning: with a second process
+//! on the same cores, spinning keepers took the cores its threads needed, and two Case 1
+//! benches side by side ran 2 × as long as without keepers (docs/performance.md). The workers' cores are then busy for the whole step; the CPU
 //! time measured the same as before, rayon's own idle spinning and futex calls having cost
 //! about as much. Between steps (output, checkpoints) the workers sleep as before. Nothing
 //! changes in what is computed (docs/performance.md, "Workers kept awake through the step":
@@ -60,7 +63,7 @@ fn keep_awake<R: Send>(caller: usize, keepers: usize, step: impl FnOnce() -> R +
             }
             while !done.load(Ordering::Acquire) && STEPPING.load(Ordering::Relaxed) == 1 {
                 if rayon::yield_now() != Some(rayon::Yield::Executed) {
-                    std::hint::spin_loop();
+                    std::thread::yield_now();
                 }
             }
         },
