@@ -12,11 +12,11 @@
 //! core to the operating system (`sched_yield`, back at once when nothing else wants the
 //! core), so no region waits for a wake-up. Yielding, not spinning: with a second process
 //! on the same cores, spinning keepers took the cores its threads needed, and two Case 1
-//! benches side by side ran 2 × as long as without keepers (docs/performance.md). The workers' cores are then busy for the whole step; the CPU
-//! time measured the same as before, rayon's own idle spinning and futex calls having cost
-//! about as much. Between steps (output, checkpoints) the workers sleep as before. Nothing
+//! benches side by side ran twice as long as without keepers. Alone, a keeper's core is
+//! busy for the whole step, at about the CPU time rayon's own idle spinning and futex calls
+//! cost before; between steps (output, checkpoints) the workers sleep as before. Nothing
 //! changes in what is computed (docs/performance.md, "Workers kept awake through the step":
-//! Case 1 +9 % from rest and +10 % developed on two threads).
+//! Case 1 on two threads 9–24 % faster, batch by batch).
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
