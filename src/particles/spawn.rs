@@ -80,22 +80,27 @@ impl FluidLattice {
     }
 }
 
-/// Spawns one entity per lattice particle in the order of the neighbour grid's cells, and
-/// within a cell in lattice order (column by column), with ids 0..N in that order. The
-/// entities' order in their table, which every query walks, is then the store's slot order
-/// at the first sort by cell, and stays close to it while the particles stay near where
-/// they started: the per-step gather into the cell-sorted store and the write-back run
-/// almost sequentially instead of jumping a lattice column's height of cells at every
-/// particle (docs/performance.md, "Scaling"). The world must hold the [`NeighbourGrid`].
+/// Spawns one entity per lattice particle, with ids 0..N in lattice order (column by
+/// column), but in the order of the neighbour grid's cells (lattice order within a cell).
+/// The entities' order in their table, which every query walks, is then the store's slot
+/// order at the first sort by cell, and stays close to it while the particles stay near
+/// where they started: the per-step gather into the cell-sorted store and the write-back
+/// run almost sequentially instead of jumping a lattice column's height of cells at every
+/// particle (docs/performance.md, "Scaling"). The ids, which order the particles within a
+/// cell (the sort by cell is stable in id order) and so every sum, keep the lattice's
+/// column-major order: in a swaying flow it stays close to the order along x, which keeps
+/// the in-support test of the pair loops predictable. The world must hold the
+/// [`NeighbourGrid`].
 pub fn spawn_fluid(world: &mut World, lattice: &FluidLattice) {
     let grid = world.resource::<NeighbourGrid>();
     let cell_of = |k: u32| grid.cell_of(lattice.pos[k as usize]);
     let mut order: Vec<u32> = (0..lattice.len() as u32).collect();
     order.sort_unstable_by_key(|&k| (cell_of(k), k));
-    world.spawn_batch(order.iter().enumerate().map(|(id, &k)| {
+    world.spawn_batch(order.iter().map(|&k| {
+        let id = ParticleId(k);
         let k = k as usize;
         (
-            ParticleId(id as u32),
+            id,
             Position(lattice.pos[k]),
             Velocity(Vec2::ZERO),
             Density(lattice.rho[k]),
