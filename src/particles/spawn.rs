@@ -88,9 +88,8 @@ impl FluidLattice {
 /// run almost sequentially instead of jumping a lattice column's height of cells at every
 /// particle (docs/performance.md, "Scaling"). The ids, which order the particles within a
 /// cell (the sort by cell is stable in id order) and so every sum, keep the lattice's
-/// column-major order: in a swaying flow it stays close to the order along x, which keeps
-/// the in-support test of the pair loops predictable. The world must hold the
-/// [`NeighbourGrid`].
+/// column-major order: ids renumbered in cell order made developed sloshing 8 % slower.
+/// The world must hold the [`NeighbourGrid`].
 pub fn spawn_fluid(world: &mut World, lattice: &FluidLattice) {
     let grid = world.resource::<NeighbourGrid>();
     let cell_of = |k: u32| grid.cell_of(lattice.pos[k as usize]);
