@@ -236,6 +236,17 @@ impl Checkpoint {
         std::fs::rename(&tmp, path)
     }
 
+    /// Reads a checkpoint written by a run of `scene_text` (the scene after its `--set`
+    /// overrides); one of another scene is an error saying so, as are those of [`Self::read`].
+    pub fn read_for(path: &Path, scene_text: &str) -> Result<Self, String> {
+        let checkpoint = Self::read(path)?;
+        if checkpoint.scene_text == scene_text {
+            Ok(checkpoint)
+        } else {
+            Err("written for a different scene or different --set overrides".into())
+        }
+    }
+
     /// Reads a checkpoint; a wrong magic, version, length or checksum is an error saying so.
     pub fn read(path: &Path) -> Result<Self, String> {
         let bytes = std::fs::read(path).map_err(|e| format!("cannot read: {e}"))?;

@@ -1,7 +1,9 @@
-//! `slosh-ecs bench [SCENE] [--steps N] [--threads N] [--scale K] [--profile]`: the full
-//! step of a scene without output, timed after a warm-up; one line of JSON.
+//! `slosh-ecs bench [SCENE] [--steps N] [--threads N] [--scale K] [--profile] [--resume
+//! CHECKPOINT]`: the full step of a scene without output, timed after a warm-up; one line
+//! of JSON.
 
 use super::load_scene;
+use crate::checkpoint::Checkpoint;
 use crate::neighbours::NeighbourGrid;
 use crate::particles::{GhostParticles, ParticleStore};
 use crate::profile::SetProfile;
@@ -35,6 +37,11 @@ pub struct BenchArgs {
     /// Override a scene field, as for a run.
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
+    /// Start from a checkpoint written by a run of the same scene and overrides
+    /// (`slosh-ecs run --checkpoint-every`), e.g. to time developed flow without a long
+    /// warm-up; the warm-up steps then follow the checkpoint. Not with `--scale`.
+    #[arg(long, value_name = "CHECKPOINT")]
+    pub resume: Option<PathBuf>,
 }
 
 /// Peak resident set size of this process \[bytes\] (Linux; 0 elsewhere).
@@ -63,12 +70,31 @@ pub fn bench(args: &BenchArgs) -> i32 {
         eprintln!("error: --scale {}: must be positive", args.scale);
         return 2;
     }
-    let (mut scene, _) = match load_scene(&args.scene, &args.set, None) {
+    let (mut scene, text) = match load_scene(&args.scene, &args.set, None) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: {e}");
             return 2;
         }
+    };
+    let checkpoint = match &args.resume {
+        Some(path) if args.scale != 1.0 => {
+            eprintln!(
+                "error: --resume {}: a checkpoint holds the scene at its own resolution; \
+                 drop --scale {}",
+                path.display(),
+                args.scale
+            );
+            return 2;
+        }
+        Some(path) => match Checkpoint::read_for(path, &text) {
+            Ok(c) => Some(c),
+            Err(e) => {
+                eprintln!("error: {}: {e}", path.display());
+                return 2;
+            }
+        },
+        None => None,
     };
     scene.fluid.spacing /= args.scale;
     scene.scheme.time_step /= args.scale;
@@ -84,6 +110,12 @@ pub fn bench(args: &BenchArgs) -> i32 {
     }
     pool.install(|| {
         let mut sim = Simulation::from_scene(&scene);
+        if let (Some(checkpoint), Some(path)) = (&checkpoint, &args.resume)
+            && let Err(e) = checkpoint.restore(&mut sim)
+        {
+            eprintln!("error: {}: {e}", path.display());
+            return 2;
+        }
         if args.profile {
             sim.enable_profile();
         }
@@ -95,6 +127,7 @@ pub fn bench(args: &BenchArgs) -> i32 {
         if let Some(mut profile) = sim.world.get_resource_mut::<SetProfile>() {
             profile.reset();
         }
+        let start_time = sim.clock().time;
         let start = Instant::now();
         if let Err(d) = sim.run_steps(args.steps) {
             eprintln!("error: the run failed at {d}");
@@ -127,6 +160,9 @@ pub fn bench(args: &BenchArgs) -> i32 {
             "listed_neighbours_per_particle": grid.listed_pairs() as f64 / particles,
             "skin_over_support": grid.skin / grid.support,
             "steps": args.steps,
+            // Simulated time at the first timed step [s]: the warm-up's, after the
+            // checkpoint's with --resume.
+            "start_time_s": start_time,
             "wall_s": wall,
             "steps_per_s": steps / wall,
             "particle_steps_per_s": steps * particles / wall,

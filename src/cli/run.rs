@@ -115,13 +115,7 @@ fn run_in_pool(args: &RunArgs, threads: usize) -> i32 {
         return 2;
     }
     let resume = match &args.resume {
-        Some(ckpt_path) => match Checkpoint::read(ckpt_path).and_then(|c| {
-            if c.scene_text == text {
-                Ok(c)
-            } else {
-                Err("written for a different scene or different --set overrides".into())
-            }
-        }) {
+        Some(ckpt_path) => match Checkpoint::read_for(ckpt_path, &text) {
             Ok(c) => Some((ckpt_path, c)),
             Err(e) => {
                 eprintln!("error: {}: {e}", ckpt_path.display());
