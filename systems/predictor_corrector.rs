@@ -44,10 +44,15 @@ pub fn predict(
     // Positions advance in f64 (`Point`), everything else in `Real`.
     let half_step = 0.5 * clock.dt;
     let half = half_step as Real;
-    let start = &mut *start;
-    start.pos.clone_from(&store.pos);
-    start.vel.clone_from(&store.vel);
-    start.rho.clone_from(&store.rho);
+    let n = store.len();
+    let StepStart {
+        pos: pos0,
+        vel: vel0,
+        rho: rho0,
+    } = &mut *start;
+    pos0.resize(n, Point::ZERO);
+    vel0.resize(n, Vec2::ZERO);
+    rho0.resize(n, 0.0);
     let ParticleStore {
         pos,
         vel,
@@ -56,12 +61,19 @@ pub fn predict(
         drho,
         ..
     } = &mut *store;
+    // The step-start copy is taken in the same parallel loop.
+    let start = pos0
+        .par_iter_mut()
+        .zip(vel0.par_iter_mut())
+        .zip(rho0.par_iter_mut());
     pos.par_iter_mut()
         .zip(vel.par_iter_mut())
         .zip(rho.par_iter_mut())
         .zip(acc.par_iter().zip(drho.par_iter()))
+        .zip(start)
         .with_min_len(256)
-        .for_each(|(((p, v), r), (a, d))| {
+        .for_each(|((((p, v), r), (a, d)), ((p0, v0), r0))| {
+            (*p0, *v0, *r0) = (*p, *v, *r);
             *p += wide2(*v) * half_step;
             *v += *a * half;
             *r += d * half;
