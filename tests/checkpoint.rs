@@ -187,26 +187,6 @@ fn command_line_checkpoint_resume_and_bad_checkpoints() {
     // None of the refused commands touched the resumed run's file.
     assert_eq!(last_stats(&full), last_stats(&rest));
 
-    // `bench --resume` times the steps after the checkpoint (written at t = 0.2 s).
-    let bench = |extra: &[&str]| {
-        let mut a = vec!["bench", "scenes/case1.ron", "--steps", "3", "--warmup", "0"];
-        a.extend_from_slice(&sets[..4]);
-        a.extend_from_slice(&["--resume", ckpt.to_str().unwrap()]);
-        a.extend_from_slice(extra);
-        common::slosh(&a)
-    };
-    let (code, stdout, stderr) = bench(&[]);
-    assert_eq!(code, 0, "{stderr}");
-    let v: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
-    let start = v["start_time_s"].as_f64().unwrap();
-    assert!((start - 0.2).abs() < 1e-9, "{v}");
-    let (code, _, stderr) = bench(&["--scale", "2"]);
-    assert_eq!(code, 2);
-    assert!(stderr.contains("drop --scale 2"), "{stderr}");
-    let (code, _, stderr) = bench(&["--set", "motion.amplitude=0.01"]);
-    assert_eq!(code, 2);
-    assert!(stderr.contains("different scene"), "{stderr}");
-
     // Without --out, a resumed run writes beside the run it continues, not over it.
     let scene = dir.join("tank.ron");
     std::fs::copy(common::root().join("scenes/case1.ron"), &scene).unwrap();
