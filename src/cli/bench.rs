@@ -77,7 +77,7 @@ pub fn bench(args: &BenchArgs) -> i32 {
             return 2;
         }
     };
-    let checkpoint = match &args.resume {
+    let resume = match &args.resume {
         Some(path) if args.scale != 1.0 => {
             eprintln!(
                 "error: --resume {}: a checkpoint holds the scene at its own resolution; \
@@ -88,7 +88,7 @@ pub fn bench(args: &BenchArgs) -> i32 {
             return 2;
         }
         Some(path) => match Checkpoint::read_for(path, &text) {
-            Ok(c) => Some(c),
+            Ok(c) => Some((path, c)),
             Err(e) => {
                 eprintln!("error: {}: {e}", path.display());
                 return 2;
@@ -110,7 +110,7 @@ pub fn bench(args: &BenchArgs) -> i32 {
     }
     pool.install(|| {
         let mut sim = Simulation::from_scene(&scene);
-        if let (Some(checkpoint), Some(path)) = (&checkpoint, &args.resume)
+        if let Some((path, checkpoint)) = &resume
             && let Err(e) = checkpoint.restore(&mut sim)
         {
             eprintln!("error: {}: {e}", path.display());
