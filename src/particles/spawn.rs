@@ -88,8 +88,9 @@ impl FluidLattice {
 /// run almost sequentially instead of jumping a lattice column's height of cells at every
 /// particle (docs/performance.md, "Scaling"). The ids, which order the particles within a
 /// cell (the sort by cell is stable in id order) and so every sum, keep the lattice's
-/// column-major order, so the results are those of a spawn in lattice order to the last
-/// bit. The world must hold the [`NeighbourGrid`].
+/// column-major order, so the simulated state is that of a spawn in lattice order to the
+/// last bit; only a sum taken along the query's walk (the elevation probe's mean) adds in
+/// another order. The world must hold the [`NeighbourGrid`].
 pub fn spawn_fluid(world: &mut World, lattice: &FluidLattice) {
     let grid = world.resource::<NeighbourGrid>();
     let cell_of = |k: u32| grid.cell_of(lattice.pos[k as usize]);
