@@ -1,7 +1,7 @@
 //! Micro-benchmarks of the step's parts on Case 1 at the paper's resolution (5,190
 //! particles): neighbour grid (gather, and gather + sort on a rebuild), ghost generation
 //! and neighbour lists (both on a rebuild), the
-//! continuity + momentum pair loop, free-surface detection, APD, VXSPH, the short per-particle
+//! continuity + momentum pair loop, free-surface count, APD (sums, shift), VXSPH, the short per-particle
 //! loops (equation of state, predictor, corrector, body force, ghost mirror, write-back,
 //! diagnostics), and one full step. Each part runs alone on a state prepared by 20 full
 //! steps.
@@ -88,8 +88,8 @@ fn parts(c: &mut Criterion) {
     bench_system(
         &mut g,
         w,
-        "free-surface detection",
-        free_surface::detect_free_surface,
+        "free-surface count",
+        free_surface::count_neighbours,
         nothing,
     );
     // The short loops between the pair passes, each a few nanoseconds per particle; before
@@ -138,7 +138,8 @@ fn parts(c: &mut Criterion) {
         slosh_ecs::diagnostics::check_state,
         nothing,
     );
-    bench_system(&mut g, w, "APD", apd::apd, nothing);
+    bench_system(&mut g, w, "APD sums", apd::apd_sums, nothing);
+    bench_system(&mut g, w, "APD shift", apd::apd_shift, nothing);
     bench_system(&mut g, w, "VXSPH", vxsph::vxsph, nothing);
     g.finish();
     let mut g = c.benchmark_group("case1 step");

@@ -16,12 +16,23 @@
 //! Where a splash crowds particles, the 1/r² sum and the local u_c (metres per second there)
 //! give displacements near half a spacing per step with β = 1; uncapped, they overlap
 //! particles and a coarse Case 1 run blew up at its first wall impact.
+//!
+//! Two systems: [`apd_sums`] walks the pairs, [`apd_shift`] moves the particles in
+//! `StepSet::Shifting`. Where the sums are taken is a scene choice ([`ShiftingPass`]; the
+//! paper does not order VXSPH and APD): by default in a pass of their own just before the
+//! shift, after VXSPH, so that Eq. 11 reads the smoothed velocities; or, with
+//! `pass: WithFreeSurface`, in `StepSet::FreeSurface` in place of the detection's count, from
+//! the corrected state before VXSPH, since the count Nᵢ is one of these sums: the step then
+//! walks its pairs once fewer (docs/performance.md).
 
 use crate::clock::SimClock;
 use crate::neighbours::NeighbourGrid;
 use crate::particles::{GhostParticles, ParticleStore, Phase};
 use crate::prelude::*;
-use crate::scene::ApdVelocity;
+use crate::scene::{ApdVelocity, ShiftingPass};
+use crate::systems::free_surface::{
+    NeighbourCountProvided, classify_free_surface, count_neighbours,
+};
 use rayon::prelude::*;
 
 /// APD shifting.
@@ -32,6 +43,8 @@ pub struct ApdPlugin {
     pub beta: Real,
     /// Largest displacement per step \[m\]; 0 for no cap.
     pub max_shift: Real,
+    /// Where the pair sums are taken: their own pass after VXSPH, or the free-surface count's.
+    pub pass: ShiftingPass,
 }
 
 /// Parameters and scratch.
@@ -124,36 +137,44 @@ impl Plugin for ApdPlugin {
         } else {
             Real::INFINITY
         };
-        sim.add_systems(Step, apd.in_set(StepSet::Shifting));
+        match self.pass {
+            ShiftingPass::AfterVxsph => {
+                sim.add_systems(
+                    Step,
+                    (apd_sums, apd_shift).chain().in_set(StepSet::Shifting),
+                );
+            }
+            ShiftingPass::WithFreeSurface => {
+                sim.insert_resource(NeighbourCountProvided);
+                sim.add_systems(
+                    Step,
+                    apd_sums
+                        .after(count_neighbours)
+                        .before(classify_free_surface)
+                        .in_set(StepSet::FreeSurface),
+                );
+                sim.add_systems(Step, apd_shift.in_set(StepSet::Shifting));
+            }
+        }
     }
 }
 
-/// Computes every interior particle's displacement from the unshifted positions, then moves.
-pub fn apd(
+/// The pair sums of Eqs. 10 and 11 from the current positions and velocities (before the
+/// shift). Taken in the free-surface count's pass (`pass: WithFreeSurface`), they also give
+/// the neighbour count, which is their `count`: the same pairs inside the support.
+pub fn apd_sums(
     mut store: ResMut<ParticleStore>,
     ghosts: Res<GhostParticles>,
     grid: Res<NeighbourGrid>,
     fluid: Res<crate::fluid::Fluid>,
-    clock: Res<SimClock>,
+    count_provided: Option<Res<NeighbourCountProvided>>,
     mut params: ResMut<Apd>,
 ) {
     let kernel = fluid.kernel;
-    let params = &mut *params;
-    let scale = params.beta * clock.dt as Real;
-    let u_max = match params.velocity {
-        ApdVelocity::Global => store
-            .vel
-            .par_iter()
-            .map(|v| v.length())
-            .reduce(|| 0.0, Real::max),
-        ApdVelocity::Local => 0.0,
-    };
     let local = params.velocity == ApdVelocity::Local;
-    let cap = params.max_shift;
-    let n = store.len();
-    params.sums.clear();
-    params.sums.resize(n, ApdSum::default());
-    params.shift.resize(n, Vec2::ZERO);
+    let sums = &mut params.sums;
+    sums.clear();
+    sums.resize(store.len(), ApdSum::default());
     let view = store.fields().trimmed();
     let ghost_view = ghosts.fields().trimmed();
     // Every sum of Eq. 10 and Eq. 11 is symmetric (Σr, N, ΣW) or antisymmetric (Σrᵢⱼ/r³,
@@ -161,7 +182,7 @@ pub fn apd(
     grid.for_each_pair(
         view.pos,
         ghost_view.pos,
-        &mut params.sums,
+        sums,
         move |s_i, s_j, i, j, r_ij, r| {
             let t = ApdSum::pair(view.vel[i], view.vel[j], r_ij, r, local.then_some(&kernel));
             s_i.add(&t);
@@ -178,6 +199,31 @@ pub fn apd(
             s_i.add(&t);
         },
     );
+    if count_provided.is_some() {
+        store
+            .neighbour_count
+            .par_iter_mut()
+            .zip(sums.par_iter())
+            .with_min_len(512)
+            .for_each(|(n, s)| *n = s.count);
+    }
+}
+
+/// Computes every interior particle's displacement from [`apd_sums`], then moves it.
+pub fn apd_shift(mut store: ResMut<ParticleStore>, clock: Res<SimClock>, mut params: ResMut<Apd>) {
+    let params = &mut *params;
+    let scale = params.beta * clock.dt as Real;
+    let u_max = match params.velocity {
+        ApdVelocity::Global => store
+            .vel
+            .par_iter()
+            .map(|v| v.length())
+            .reduce(|| 0.0, Real::max),
+        ApdVelocity::Local => 0.0,
+    };
+    let local = params.velocity == ApdVelocity::Local;
+    let cap = params.max_shift;
+    params.shift.resize(store.len(), Vec2::ZERO);
     let phase = &store.phase;
     params
         .shift

@@ -43,21 +43,33 @@ impl Plugin for FreeSurfacePlugin {
             threshold: self.neighbour_threshold,
             pressure: self.pressure,
         });
-        sim.add_systems(Step, detect_free_surface.in_set(StepSet::FreeSurface));
+        sim.add_systems(
+            Step,
+            (
+                count_neighbours.run_if(not(resource_exists::<NeighbourCountProvided>)),
+                classify_free_surface,
+            )
+                .chain()
+                .in_set(StepSet::FreeSurface),
+        );
     }
 }
 
-/// Counts neighbours, sets the phase, and (zero-pressure condition) puts free-surface
-/// particles at ρ₀.
-pub fn detect_free_surface(
+/// Present when another system's pair pass writes the neighbour count
+/// ([`ParticleStore::neighbour_count`], the same count as [`count_neighbours`]) in
+/// `StepSet::FreeSurface`, after [`count_neighbours`] and before [`classify_free_surface`]:
+/// the detection then takes that count instead of walking the pairs once more (APD's sums
+/// with `pass: WithFreeSurface`, `systems/apd.rs`).
+#[derive(Resource, Debug)]
+pub struct NeighbourCountProvided;
+
+/// Counts every fluid particle's neighbours (fluid and ghosts inside the support, itself
+/// excluded) at the end-of-step positions.
+pub fn count_neighbours(
     mut store: ResMut<ParticleStore>,
     ghosts: Res<GhostParticles>,
     grid: Res<NeighbourGrid>,
-    fluid: Res<Fluid>,
-    settings: Res<FreeSurfaceSettings>,
 ) {
-    let threshold = settings.threshold;
-    let rho0 = fluid.rest_density;
     let (view, out) = store.split();
     // The count is symmetric in the pair: each fluid pair is counted once, for both. Every
     // listed pair adds its in-support test (0 or 1) without a branch: in developed flow the
@@ -76,6 +88,18 @@ pub fn detect_free_surface(
         },
         move |n_i, _, _, _, r2| *n_i += inside(r2),
     );
+}
+
+/// Sets the phase from the neighbour count and (zero-pressure condition) puts free-surface
+/// particles at ρ₀.
+pub fn classify_free_surface(
+    mut store: ResMut<ParticleStore>,
+    fluid: Res<Fluid>,
+    settings: Res<FreeSurfaceSettings>,
+) {
+    let threshold = settings.threshold;
+    let rho0 = fluid.rest_density;
+    let (_, out) = store.split();
     out.neighbour_count
         .par_iter()
         .zip(out.phase.par_iter_mut())

@@ -14,7 +14,7 @@
 //! | `free_surface.rs`        | [`FreeSurfacePlugin`]      | `StepSet::FreeSurface`                | `free_surface`     |
 //! | `density_correction.rs`  | [`ShepardFilterPlugin`]    | `StepSet::DensityCorrection`          | `density_correction` |
 //! | `vxsph.rs`               | [`VxsphPlugin`]            | `StepSet::VelocitySmoothing`          | `vxsph`            |
-//! | `apd.rs`                 | [`ApdPlugin`]              | `StepSet::Shifting`                   | `shifting`         |
+//! | `apd.rs`                 | [`ApdPlugin`]              | `StepSet::Shifting` (and `FreeSurface`, `pass: WithFreeSurface`) | `shifting` |
 //! | `elevation_probe.rs`     | [`ElevationProbePlugin`]   | `StepSet::Probes`                     | `probes` not empty |
 
 pub mod apd;
@@ -97,6 +97,7 @@ pub fn plugins_for(scene: &Scene) -> Vec<Box<dyn Plugin>> {
             velocity: sh.velocity,
             beta: sh.beta as Real,
             max_shift: (sh.max_shift * scene.fluid.spacing) as Real,
+            pass: sh.pass,
         }));
     }
     if !scene.probes.is_empty() {

@@ -257,6 +257,24 @@ pub struct Shifting {
     /// against the 1/r² term where neighbours crowd; 0 for none).
     #[serde(default = "default_max_shift")]
     pub max_shift: f64,
+    /// Which pair pass takes the sums of Eqs. 10 and 11, and so which velocities Eq. 11 reads
+    /// (the paper does not say in which order VXSPH and APD act).
+    #[serde(default)]
+    pub pass: ShiftingPass,
+}
+
+/// Where APD's pair sums are taken (`systems/apd.rs`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum ShiftingPass {
+    /// A pass of their own after VXSPH: the local velocity variance (Eq. 11) reads the
+    /// velocities VXSPH has just smoothed in the free-surface layer.
+    #[default]
+    AfterVxsph,
+    /// The free-surface count's pass, on the corrected state before VXSPH: both corrections
+    /// then read the same state, and the step walks its pairs once fewer (the count is one
+    /// of APD's sums). With the global speed (Eq. 10) the results are those of `AfterVxsph`
+    /// to the last bit; with the local one, Eq. 11 reads the velocities before VXSPH.
+    WithFreeSurface,
 }
 
 fn default_max_shift() -> f64 {
