@@ -26,6 +26,9 @@ pub struct VxsphPlugin {
 pub struct Vxsph {
     /// ε.
     pub epsilon: Real,
+    /// The store slots of this step's free-surface particles.
+    layer: Vec<u32>,
+    /// Their smoothed velocities, in the order of `layer`.
     smoothed: Vec<Vec2>,
 }
 
@@ -33,13 +36,16 @@ impl Plugin for VxsphPlugin {
     fn build(&self, sim: &mut Simulation) {
         sim.insert_resource(Vxsph {
             epsilon: self.epsilon,
+            layer: Vec::new(),
             smoothed: Vec::new(),
         });
         sim.add_systems(Step, vxsph.in_set(StepSet::VelocitySmoothing));
     }
 }
 
-/// Smooths the velocity of the free-surface particles (all from the old velocities).
+/// Smooths the velocity of the free-surface particles (all from the old velocities). Only
+/// the layer's slots are visited and kept: its scratch grows with the surface, not with the
+/// fluid.
 pub fn vxsph(
     mut store: ResMut<ParticleStore>,
     ghosts: Res<GhostParticles>,
@@ -48,23 +54,34 @@ pub fn vxsph(
     mut params: ResMut<Vxsph>,
 ) {
     let kernel = fluid.kernel;
-    let params = &mut *params;
-    let eps = params.epsilon;
-    params.smoothed.resize(store.len(), Vec2::ZERO);
+    let Vxsph {
+        epsilon: eps,
+        layer,
+        smoothed,
+    } = &mut *params;
+    let eps = *eps;
+    // Room for every slot once (a layer never needs more), so that a growing surface does
+    // not allocate in the step; the pages beyond the layer are never touched.
+    layer.clear();
+    layer.reserve(store.len());
+    smoothed.clear();
+    smoothed.reserve(store.len());
+    layer.extend(
+        (0u32..)
+            .zip(&store.phase)
+            .filter(|(_, p)| **p == Phase::FreeSurface)
+            .map(|(i, _)| i),
+    );
+    smoothed.resize(layer.len(), Vec2::ZERO);
     let view = store.fields();
     let ghost_view = ghosts.fields();
-    let phase = &store.phase;
-    params
-        .smoothed
+    smoothed
         .par_iter_mut()
-        .enumerate()
+        .zip(layer.par_iter())
         .with_min_len(64)
-        .for_each(|(i, out)| {
+        .for_each(|(out, &i)| {
+            let i = i as usize;
             let v_i = view.vel[i];
-            if phase[i] != Phase::FreeSurface {
-                *out = v_i;
-                return;
-            }
             let rho_i = view.rho[i];
             let mut dv = Vec2::ZERO;
             grid.for_each_neighbour(i, view.pos[i], &view, &ghost_view, |nb, j, _, r| {
@@ -73,5 +90,7 @@ pub fn vxsph(
             });
             *out = v_i + dv * eps;
         });
-    store.vel.copy_from_slice(&params.smoothed);
+    for (&i, &v) in layer.iter().zip(smoothed.iter()) {
+        store.vel[i as usize] = v;
+    }
 }
