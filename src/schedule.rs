@@ -12,7 +12,8 @@
 //! | `CorrectorEvaluation`| run the [`Evaluation`] schedule at tⁿ + Δt/2                 |
 //! | `Correct`            | corrector: the state at tⁿ⁺¹                                  |
 //! | `Boundary`           | reflect wall crossers; mirror the ghosts onto the new state  |
-//! | `FreeSurface`        | free-surface detection (phase for the next step)             |
+//! | `FreeSurface`        | free-surface detection (phase for the next step); APD's sums |
+//! |                      | too with `shifting.pass: WithFreeSurface`                    |
 //! | `DensityCorrection`  | periodic density re-initialisation                           |
 //! | `VelocitySmoothing`  | VXSPH in the free-surface layer                              |
 //! | `Shifting`           | APD particle shifting in the interior                        |

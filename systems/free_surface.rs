@@ -4,6 +4,10 @@
 //! than the threshold is a free-surface particle (paper: "fewer than 25"). Its density is set
 //! to ρ₀, and the equation of state gives it zero pressure, the paper's dynamic condition.
 //! Detection runs once per step on the end-of-step state; the phase holds for the next step.
+//! It is two systems, the count ([`count_neighbours`]) and the classification
+//! ([`classify_free_surface`]); a system that walks the same pairs anyway may write the count
+//! itself in between and insert [`NeighbourCountProvided`], and the detection's own count is
+//! then skipped (APD's sums with `shifting.pass: WithFreeSurface`, `systems/apd.rs`).
 //!
 //! With [`SurfacePressure::Zero`] (the paper's condition) the top layer's centres, which lie
 //! half a spacing below the surface where the true pressure is ρ₀gΔx/2, lose the push of
