@@ -289,11 +289,16 @@ fn failing_runs_diagnose_and_keep_their_output() {
 /// `bench` on Case 1 at 0.4 × its resolution for 5 steps after 1, with `extra` arguments:
 /// its one line of JSON.
 fn bench_json(extra: &[&str]) -> serde_json::Value {
+    bench_json_steps("5", extra)
+}
+
+/// As [`bench_json`], timing `steps` steps.
+fn bench_json_steps(steps: &str, extra: &[&str]) -> serde_json::Value {
     let mut args = vec![
         "bench",
         "scenes/case1.ron",
         "--steps",
-        "5",
+        steps,
         "--warmup",
         "1",
         "--scale",
@@ -340,7 +345,11 @@ fn bench_prints_one_json_line_with_the_contract_fields() {
 
 #[test]
 fn bench_profile_times_the_sets_of_the_step() {
-    let v = bench_json(&["--profile"]);
+    // 200 steps (about 0.1 s): with the tests' other processes beside it on two cores, the
+    // bench can be descheduled for a few milliseconds between two stamps, which over 5
+    // steps (3 ms in all) left the sets with a third of the wall time.
+    let steps = 200;
+    let v = bench_json_steps(&steps.to_string(), &["--profile"]);
     let profile = &v["profile_us_per_step"];
     let step: f64 = profile["Step"]
         .as_object()
@@ -348,7 +357,7 @@ fn bench_profile_times_the_sets_of_the_step() {
         .values()
         .map(|t| t.as_f64().unwrap())
         .sum();
-    let wall_per_step = v["wall_s"].as_f64().unwrap() * 1e6 / 5.0;
+    let wall_per_step = v["wall_s"].as_f64().unwrap() * 1e6 / f64::from(steps);
     assert!(
         step > 0.5 * wall_per_step && step < 1.01 * wall_per_step,
         "{v}"
