@@ -6,11 +6,12 @@
 //! configurations no other one beats on both.
 //!
 //! Precision (f64 only), time integrator (predictor-corrector only) and kernel (quintic only)
-//! have one implementation each, so the variants are the corrections and the surface
+//! have one implementation each, so the variants are the corrections, the pass APD's sums are
+//! taken in, and the surface
 //! condition.
 
 use crate::plot::{Figure, Panel, Series};
-use crate::scene::{Scene, SurfacePressure};
+use crate::scene::{Scene, ShiftingPass, SurfacePressure};
 use crate::validation::Level;
 use crate::validation::cases::free_decay;
 use std::fmt::Write as _;
@@ -24,6 +25,9 @@ pub enum Variant {
     Recommended,
     /// As recommended, with the paper's zero-pressure surface condition.
     PaperSurface,
+    /// As recommended, with APD's sums taken in the free-surface count's pass, before VXSPH
+    /// (`shifting.pass: WithFreeSurface`: one pair pass fewer per step).
+    SharedShiftingPass,
     /// As recommended, without APD shifting.
     NoShifting,
     /// No density filter, no VXSPH, no shifting: plain WCSPH with artificial viscosity.
@@ -32,9 +36,10 @@ pub enum Variant {
 
 impl Variant {
     /// All variants.
-    pub const ALL: [Variant; 4] = [
+    pub const ALL: [Variant; 5] = [
         Self::Recommended,
         Self::PaperSurface,
+        Self::SharedShiftingPass,
         Self::NoShifting,
         Self::NoCorrections,
     ];
@@ -44,6 +49,7 @@ impl Variant {
         match self {
             Self::Recommended => "recommended",
             Self::PaperSurface => "paper surface p = 0",
+            Self::SharedShiftingPass => "APD in the free-surface pass",
             Self::NoShifting => "no shifting",
             Self::NoCorrections => "no corrections",
         }
@@ -56,6 +62,11 @@ impl Variant {
             Self::PaperSurface => {
                 if let Some(fs) = s.free_surface.as_mut() {
                     fs.pressure = SurfacePressure::Zero;
+                }
+            }
+            Self::SharedShiftingPass => {
+                if let Some(sh) = s.shifting.as_mut() {
+                    sh.pass = ShiftingPass::WithFreeSurface;
                 }
             }
             Self::NoShifting => s.shifting = None,
