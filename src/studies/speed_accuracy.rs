@@ -5,10 +5,9 @@
 //! per simulated second. The Pareto front is the set of
 //! configurations no other one beats on both.
 //!
-//! Precision (f64 only), time integrator (predictor-corrector only) and kernel (quintic only)
-//! have one implementation each, so the variants are the corrections, the pass APD's sums are
-//! taken in, and the surface
-//! condition.
+//! The time integrator (predictor-corrector) and the kernel (quintic) have one implementation
+//! each, and the precision is a build feature (`--features f32`), not a scene setting, so the
+//! variants are the corrections, the pass APD's sums are taken in, and the surface condition.
 
 use crate::plot::{Figure, Panel, Series};
 use crate::scene::{Scene, ShiftingPass, SurfacePressure};
