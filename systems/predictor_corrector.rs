@@ -7,6 +7,7 @@
 //! So uⁿ⁺¹ = uⁿ + Δt Fⁿ⁺¹ᐟ², ρⁿ⁺¹ = ρⁿ + Δt Dρⁿ⁺¹ᐟ², rⁿ⁺¹ = rⁿ + Δt uⁿ⁺¹ᐟ²: second order.
 
 use crate::clock::SimClock;
+use crate::neighbours::NeighbourGrid;
 use crate::particles::ParticleStore;
 use crate::prelude::*;
 use rayon::prelude::*;
@@ -27,10 +28,12 @@ impl Plugin for PredictorCorrectorPlugin {
     }
 }
 
-/// The state at the start of the step, kept for the corrector.
+/// The velocity and density at the start of the step, kept for the corrector. The positions
+/// at the start of the step are the neighbour grid's gather of them
+/// ([`NeighbourGrid::gathered_pos`], by slot), which this step's `StepSet::NeighbourGrid`
+/// took before any system of the step moved a particle: not copied a second time.
 #[derive(Resource, Default, Debug)]
 pub struct StepStart {
-    pos: Vec<Point>,
     vel: Vec<Vec2>,
     rho: Vec<Real>,
 }
@@ -46,11 +49,9 @@ pub fn predict(
     let half = half_step as Real;
     let n = store.len();
     let StepStart {
-        pos: pos0,
         vel: vel0,
         rho: rho0,
     } = &mut *start;
-    pos0.resize(n, Point::ZERO);
     vel0.resize(n, Vec2::ZERO);
     rho0.resize(n, 0.0);
     let ParticleStore {
@@ -62,18 +63,15 @@ pub fn predict(
         ..
     } = &mut *store;
     // The step-start copy is taken in the same parallel loop.
-    let start = pos0
-        .par_iter_mut()
-        .zip(vel0.par_iter_mut())
-        .zip(rho0.par_iter_mut());
+    let start = vel0.par_iter_mut().zip(rho0.par_iter_mut());
     pos.par_iter_mut()
         .zip(vel.par_iter_mut())
         .zip(rho.par_iter_mut())
         .zip(acc.par_iter().zip(drho.par_iter()))
         .zip(start)
         .with_min_len(256)
-        .for_each(|((((p, v), r), (a, d)), ((p0, v0), r0))| {
-            (*p0, *v0, *r0) = (*p, *v, *r);
+        .for_each(|((((p, v), r), (a, d)), (v0, r0))| {
+            (*v0, *r0) = (*v, *r);
             *p += wide2(*v) * half_step;
             *v += *a * half;
             *r += d * half;
@@ -81,8 +79,14 @@ pub fn predict(
 }
 
 /// The corrector and the final extrapolation to tⁿ⁺¹.
-pub fn correct(mut store: ResMut<ParticleStore>, start: Res<StepStart>, clock: Res<SimClock>) {
+pub fn correct(
+    mut store: ResMut<ParticleStore>,
+    start: Res<StepStart>,
+    grid: Res<NeighbourGrid>,
+    clock: Res<SimClock>,
+) {
     let dt = clock.dt as Real;
+    let pos0 = &grid.gathered_pos;
     let ParticleStore {
         pos,
         vel,
@@ -99,7 +103,7 @@ pub fn correct(mut store: ResMut<ParticleStore>, start: Res<StepStart>, clock: R
         .with_min_len(256)
         .for_each(|(k, (((p, v), r), (a, d)))| {
             let v_half = start.vel[k] + *a * (0.5 * dt);
-            *p = start.pos[k] + wide2(v_half) * clock.dt;
+            *p = pos0[k] + wide2(v_half) * clock.dt;
             *v = start.vel[k] + *a * dt;
             *r = start.rho[k] + d * dt;
         });

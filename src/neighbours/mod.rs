@@ -84,7 +84,7 @@ pub struct NeighbourGrid {
     /// Positions of the fluid particles when the grid was built (for the skin check).
     pub binned_pos: Vec<Point>,
     /// Positions at the last gather, by slot (the start of the running or the last step):
-    /// the reference for the largest one-step move.
+    /// the reference for the largest one-step move, and the corrector's rⁿ.
     pub gathered_pos: Vec<Point>,
     /// Whether this step's gather rebuilt the grid (re-sorted the particles); the ghost set
     /// and the neighbour lists are rebuilt with it, and kept otherwise.
