@@ -4,20 +4,24 @@
 //!
 //! When the grid is rebuilt (by `systems/neighbour_grid.rs`), the particles are re-sorted
 //! by cell and one scan of the 3 × 3 cell blocks lists, for every particle, the fluid
-//! particles and ghosts within the support plus a *skin*. The pair passes of a step (two
-//! evaluations, free-surface detection, corrections) walk these short lists instead of
-//! scanning the cell blocks again: the blocks hold about 3.5 times more candidates than
-//! neighbours, and that rejection test, unpredictable for the branch predictor, was most of
-//! the cost (see docs/performance.md). The lists are compressed rows (each particle's
-//! entries back to back, no fixed stride) in blocks of [`LIST_BLOCK`] consecutive slots, one
-//! buffer per block, so that the blocks are built in parallel in one scan and a particle's
-//! lists cost what its neighbours need (about 4 bytes each), not the most any particle
-//! needs. The buffers keep their capacity over rebuilds (no allocation once grown).
+//! particles in later slots (each fluid pair once, by its lower slot) and the ghosts within
+//! the support plus a *skin*. The pair passes of every step (two evaluations, the
+//! free-surface count, APD) walk these short lists instead of scanning the cell blocks
+//! again: the blocks hold about 3.5 times more candidates than neighbours, and that
+//! rejection test, unpredictable for the branch predictor, was most of the cost (see
+//! docs/performance.md). The lists are compressed rows (each particle's entries back to
+//! back, no fixed stride) in blocks of [`LIST_BLOCK`] consecutive slots, one buffer per
+//! block, so that the blocks are built in parallel in one scan and a particle's lists cost
+//! what its neighbours need (about 4 bytes each), not the most any particle needs. The
+//! buffers keep their capacity over rebuilds (no allocation once grown).
 //!
-//! Two traversals: [`NeighbourGrid::for_each_neighbour`] gives one particle all its
-//! neighbours; [`NeighbourGrid::for_each_pair`] gives every fluid pair once, with both
+//! Two traversals: [`NeighbourGrid::for_each_pair`] gives every fluid pair once, with both
 //! particles' sums, for interactions that are symmetric or antisymmetric in the pair (the
-//! rates, APD, the neighbour count: half the pair evaluations).
+//! rates, APD, the neighbour count: half the pair evaluations); it walks the lists.
+//! [`NeighbourGrid::for_each_neighbour`] gives one particle all its neighbours, for the
+//! passes that run on a part of the particles (VXSPH: the free-surface layer) or of the
+//! steps (the Shepard filter); it finds the fluid neighbours in earlier slots in the cell
+//! block, without a branch, and the others in the list.
 //!
 //! The lists stay valid while no particle has moved more than half the skin since they were
 //! built (no pair can then have closed in from beyond support + skin to inside the support),
@@ -45,11 +49,14 @@ pub const SKIN_FRACTION: Real = 0.1;
 /// for the list build).
 pub const LIST_BLOCK: usize = 512;
 
-/// Where slot i's lists lie in its block's buffer: fluid neighbours `fluid..ghost` (in
-/// ascending slot order, those above i from `upper`), ghosts `ghost..end`.
+/// Candidates of the cell walk of [`NeighbourGrid::for_each_neighbour`] tested before
+/// those inside the support are visited (a stack buffer of this many slots).
+pub const WALK_CHUNK: usize = 64;
+
+/// Where slot i's lists lie in its block's buffer: the fluid neighbours above i (its
+/// *owned tail*: slots j > i, ascending) `upper..ghost`, the ghosts `ghost..end`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 struct ListBounds {
-    fluid: u32,
     upper: u32,
     ghost: u32,
     end: u32,
@@ -251,7 +258,8 @@ impl NeighbourGrid {
     }
 
     /// Builds the neighbour lists of all fluid particles from the binned positions: every
-    /// fluid particle (other than itself) and ghost within support + skin, in cell order.
+    /// fluid particle in a later slot (j > i: each fluid pair is listed once, by its lower
+    /// slot) and every ghost within support + skin, in ascending slot order.
     pub fn build_lists(&mut self, fluid_pos: &[Point], ghost_pos: &[Point]) {
         use rayon::prelude::*;
         let n = fluid_pos.len();
@@ -273,22 +281,18 @@ impl NeighbourGrid {
         let (origin, cell_size, nx, nz) = (*origin, *cell_size, *nx, *nz);
         let (fluid_start, ghost_start) = (&*fluid_start, &*ghost_start);
         let reach2 = wide(reach2);
-        let scan = |p: Point, starts: &[u32], pos: &[Point], skip: usize, out: &mut Vec<u32>| {
-            let (cx, cz) = cell_coords(origin, cell_size, nx, nz, p);
-            let x0 = cx.saturating_sub(1);
-            let x1 = (cx + 1).min(nx - 1);
-            let z0 = cz.saturating_sub(1);
-            let z1 = (cz + 1).min(nz - 1);
-            for z in z0..=z1 {
-                let row = z * nx;
-                let (begin, end) = (starts[row + x0] as usize, starts[row + x1 + 1] as usize);
+        // Lists the slots of `pos` from `after` on within support + skin of p, from the cell
+        // block around p.
+        let scan = |p: Point, starts: &[u32], pos: &[Point], after: usize, out: &mut Vec<u32>| {
+            for range in block_rows(origin, cell_size, nx, nz, starts, p) {
+                let range = range.start.max(after)..range.end.max(after);
                 // Every candidate is written and the end advanced by the test, without a
                 // branch: in a moving flow the test is unpredictable.
                 let mut len = out.len();
-                out.resize(len + (end - begin), 0);
-                for (j, &q) in pos.iter().enumerate().take(end).skip(begin) {
+                out.resize(len + range.len(), 0);
+                for (j, &q) in pos.iter().enumerate().take(range.end).skip(range.start) {
                     out[len] = j as u32;
-                    len += usize::from(j != skip) & usize::from((p - q).length_squared() < reach2);
+                    len += usize::from((p - q).length_squared() < reach2);
                 }
                 out.truncate(len);
             }
@@ -303,21 +307,10 @@ impl NeighbourGrid {
                 for (k, bound) in bounds.iter_mut().enumerate() {
                     let i = b * LIST_BLOCK + k;
                     let p = fluid_pos[i];
-                    let fluid = list.len() as u32;
-                    let ghost = scan(p, fluid_start, fluid_pos, i, list);
-                    // The scan walks the rows upwards and each row's slots in order, so
-                    // the fluid list is ascending and the slots above i are its tail.
-                    let upper = fluid
-                        + list[fluid as usize..ghost as usize]
-                            .partition_point(|&j| (j as usize) < i)
-                            as u32;
-                    let end = scan(p, ghost_start, ghost_pos, usize::MAX, list);
-                    *bound = ListBounds {
-                        fluid,
-                        upper,
-                        ghost,
-                        end,
-                    };
+                    let upper = list.len() as u32;
+                    let ghost = scan(p, fluid_start, fluid_pos, i + 1, list);
+                    let end = scan(p, ghost_start, ghost_pos, 0, list);
+                    *bound = ListBounds { upper, ghost, end };
                 }
             });
     }
@@ -338,15 +331,30 @@ impl NeighbourGrid {
         move |r2| (r2 < support2) & (r2 > 0.0)
     }
 
-    /// Entries in this step's neighbour lists (pairs within support + skin).
+    /// Neighbours within support + skin in this step's lists, summed over the fluid
+    /// particles: a fluid pair, listed once, counts for both of its particles.
     pub fn listed_pairs(&self) -> usize {
-        self.bounds.iter().map(|b| (b.end - b.fluid) as usize).sum()
+        self.bounds
+            .iter()
+            .map(|b| (2 * (b.ghost - b.upper) + (b.end - b.ghost)) as usize)
+            .sum()
     }
 
     /// Calls `f(view, j, r_ij, r)` for every fluid particle and every ghost j within the
-    /// support of store slot `i` at its current position `p`, with 0 < r < support. `view`
-    /// is `fluid` or `ghosts`, whichever j belongs to, so the pair body is written once.
-    /// Valid while no particle has moved more than half the skin since [`Self::build_lists`].
+    /// support of store slot `i` at its current position `p`, with 0 < r < support, in
+    /// ascending slot order (the fluid particles, then the ghosts). `view` is `fluid` or
+    /// `ghosts`, whichever j belongs to, so the pair body is written once. Valid while no
+    /// particle has moved more than half the skin since [`Self::build_lists`].
+    ///
+    /// The lists hold each fluid pair once, in its lower slot's tail, so the fluid
+    /// neighbours in earlier slots (j < i) are found in the cell block around p (a
+    /// neighbour's cell, binned at most half a skin from where it is now, lies within one
+    /// cell of p's): the row below and p's own row up to i, in chunks of [`WALK_CHUNK`]
+    /// candidates whose in-support slots are gathered without a branch and then visited.
+    /// Those in later slots come from i's list, then the ghosts: the same neighbours in the
+    /// same order as a whole list would give, for the passes that need a particle's whole
+    /// neighbourhood at once (VXSPH, the Shepard filter), which visit a part of the
+    /// particles or run on a part of the steps.
     #[inline(always)]
     pub fn for_each_neighbour(
         &self,
@@ -356,13 +364,37 @@ impl NeighbourGrid {
         ghosts: &FieldView<'_>,
         mut f: impl FnMut(&FieldView<'_>, usize, Vec2, Real),
     ) {
+        let fluid = &fluid.trimmed();
+        let (origin, cell_size) = (self.origin, self.cell_size);
+        for rows in block_rows(origin, cell_size, self.nx, self.nz, &self.fluid_start, p) {
+            let earlier = rows.start.min(i)..rows.end.min(i);
+            for begin in earlier.clone().step_by(WALK_CHUNK) {
+                let chunk = begin..(begin + WALK_CHUNK).min(earlier.end);
+                let mut inside = [0u32; WALK_CHUNK];
+                let mut n = 0;
+                for (j, &q) in fluid
+                    .pos
+                    .iter()
+                    .enumerate()
+                    .take(chunk.end)
+                    .skip(chunk.start)
+                {
+                    inside[n] = j as u32;
+                    n += usize::from(self.in_support(narrow2(p - q).length_squared()));
+                }
+                for &j in &inside[..n] {
+                    let j = j as usize;
+                    let r_ij = narrow2(p - fluid.pos[j]);
+                    f(fluid, j, r_ij, r_ij.length_squared().sqrt());
+                }
+            }
+        }
         let list = &self.lists[i / LIST_BLOCK];
         let b = self.bounds[i];
         for (range, view) in [
-            (b.fluid..b.ghost, fluid.trimmed()),
-            (b.ghost..b.end, ghosts.trimmed()),
+            (b.upper..b.ghost, fluid),
+            (b.ghost..b.end, &ghosts.trimmed()),
         ] {
-            let view = &view;
             for &j in &list[range.start as usize..range.end as usize] {
                 let j = j as usize;
                 let r_ij = narrow2(p - view.pos[j]);
@@ -525,6 +557,27 @@ impl<S: Copy> SharedSums<S> {
     }
 }
 
+/// The slot ranges of the 3 × 3 cell block around the cell of `p` (clamped at the grid's
+/// edges), one per cell row, bottom row first: the slots are sorted by cell, row by row,
+/// so the ranges follow one another in ascending slot order. `starts` is a range table
+/// of the grid ([`NeighbourGrid::fluid_start`], [`NeighbourGrid::ghost_start`]).
+#[inline]
+fn block_rows(
+    origin: Point,
+    cell_size: Real,
+    nx: usize,
+    nz: usize,
+    starts: &[u32],
+    p: Point,
+) -> impl Iterator<Item = std::ops::Range<usize>> {
+    let (cx, cz) = cell_coords(origin, cell_size, nx, nz, p);
+    let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(nx - 1));
+    (cz.saturating_sub(1)..=(cz + 1).min(nz - 1)).map(move |z| {
+        let row = z * nx;
+        starts[row + x0] as usize..starts[row + x1 + 1] as usize
+    })
+}
+
 /// Cell coordinates of `p` in a grid with lower-left corner `origin`, clamped into it.
 #[inline]
 fn cell_coords(origin: Point, cell_size: Real, nx: usize, nz: usize, p: Point) -> (usize, usize) {
@@ -537,6 +590,7 @@ fn cell_coords(origin: Point, cell_size: Real, nx: usize, nz: usize, p: Point) -
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::wide2;
 
     /// A grid over a 1 × 0.5 m tank with a jittered lattice of `n_x` × `n_z` particles,
     /// sorted by cell as the neighbour-grid system sorts them, and a row of ghosts below;
@@ -666,6 +720,45 @@ mod tests {
                 (s.even - direct.even).abs() < ROUND_OFF,
                 "slot {i}: {s:?} {direct:?}"
             );
+        }
+    }
+
+    #[test]
+    fn a_particle_meets_all_its_neighbours_in_ascending_slots_after_moving_within_the_skin() {
+        let (grid, mut pos, ghosts) = cloud(60, 20, None);
+        // Every particle moved by up to just under half the skin since the lists were built.
+        for (k, p) in pos.iter_mut().enumerate() {
+            let angle = k as Real * 2.399;
+            let step = 0.49 * grid.skin * ((k % 7) as Real / 6.0);
+            *p += wide2(Vec2::new(angle.cos(), angle.sin()) * step);
+        }
+        let store = crate::particles::ParticleStore::with_len(pos.len());
+        let mut ghost_store = crate::particles::ParticleStore::with_len(ghosts.len());
+        ghost_store.pos.clone_from(&ghosts);
+        let fluid_view = crate::particles::FieldView {
+            pos: &pos,
+            ..store.fields()
+        };
+        let ghost_view = ghost_store.fields();
+        let within = |p: Point, all: &[Point]| -> Vec<usize> {
+            (0..all.len())
+                .filter(|&j| grid.in_support(narrow2(p - all[j]).length_squared()))
+                .collect()
+        };
+        for (i, &p) in pos.iter().enumerate() {
+            let (mut fluid, mut wall) = (Vec::new(), Vec::new());
+            grid.for_each_neighbour(i, p, &fluid_view, &ghost_view, |view, j, r_ij, r| {
+                assert_eq!(r_ij, narrow2(p - view.pos[j]));
+                assert_eq!(r, r_ij.length());
+                if std::ptr::eq(view.pos.as_ptr(), pos.as_ptr()) {
+                    fluid.push(j);
+                } else {
+                    wall.push(j);
+                }
+            });
+            assert!(fluid.len() > 5, "slot {i}: only {} neighbours", fluid.len());
+            assert_eq!(fluid, within(p, &pos), "slot {i}: fluid neighbours");
+            assert_eq!(wall, within(p, &ghosts), "slot {i}: ghosts");
         }
     }
 
