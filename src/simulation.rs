@@ -37,6 +37,11 @@ pub trait Plugin {
 #[derive(Resource, Clone, Debug)]
 pub struct SceneResource(pub Scene);
 
+/// Entity indices kept free below the particles' for the resources added after them (by
+/// the core and its plugins: about twenty in the stock scenes); more than the 128 freed
+/// entities the allocator buffers before they can be reused.
+pub const RESOURCE_INDICES: usize = 256;
+
 /// A simulation: the world, its schedules and the list of plugins built into it.
 pub struct Simulation {
     /// The ECS world: entities (particles), resources, schedules.
@@ -65,7 +70,20 @@ impl Simulation {
         world.insert_resource(GhostParticles::default());
         world.insert_resource(NeighbourGrid::new(&tank, fluid.kernel.support()));
         world.insert_resource(RunStatus::default());
+        // Resources are entities in bevy_ecs, each in a sparse set indexed by entity: one
+        // spawned after the particles would cost 4 bytes per particle. Indices taken here
+        // and freed to the allocator's shared list once the particles exist (more than its
+        // local buffer holds, so that they are reused at once) are the next ones given out:
+        // the resources and schedules that the core and the plugins add later take them.
+        let low: Vec<Entity> = (0..RESOURCE_INDICES)
+            .map(|_| world.spawn_empty().id())
+            .collect();
         spawn_fluid(&mut world, &lattice);
+        let low: Vec<Entity> = low
+            .into_iter()
+            .filter_map(|entity| world.despawn_no_free(entity))
+            .collect();
+        world.entity_allocator_mut().free_many(&low);
         world.add_schedule(step_schedule());
         world.add_schedule(evaluation_schedule());
         world.add_schedule(neighbour_search_schedule());
