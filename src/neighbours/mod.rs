@@ -12,8 +12,9 @@
 //! docs/performance.md). The lists are compressed rows (each particle's entries back to
 //! back, no fixed stride) in blocks of [`LIST_BLOCK`] consecutive slots, one buffer per
 //! block, so that the blocks are built in parallel in one scan and a particle's lists cost
-//! what its neighbours need (about 4 bytes each), not the most any particle needs. The
-//! buffers keep their capacity over rebuilds (no allocation once grown).
+//! what its neighbours need (2 bytes each, offsets from the particle's slot: `lists`), not
+//! the most any particle needs. The buffers keep their capacity over rebuilds (no
+//! allocation once grown).
 //!
 //! Two traversals: [`NeighbourGrid::for_each_pair`] gives every fluid pair once, with both
 //! particles' sums, for interactions that are symmetric or antisymmetric in the pair (the
@@ -38,9 +39,12 @@ use crate::particles::FieldView;
 use crate::tank::Tank;
 use bevy_ecs::prelude::*;
 use column_schedule::ColumnSchedule;
+use lists::{ListBlock, ListBounds, ListBuffer, ListEntry};
 use std::sync::{Mutex, PoisonError};
 
 mod column_schedule;
+#[macro_use]
+mod lists;
 
 /// Skin added to the support radius, as a fraction of the support.
 pub const SKIN_FRACTION: Real = 0.1;
@@ -52,15 +56,6 @@ pub const LIST_BLOCK: usize = 512;
 /// Candidates of the cell walk of [`NeighbourGrid::for_each_neighbour`] tested before
 /// those inside the support are visited (a stack buffer of this many slots).
 pub const WALK_CHUNK: usize = 64;
-
-/// Where slot i's lists lie in its block's buffer: the fluid neighbours above i (its
-/// *owned tail*: slots j > i, ascending) `upper..ghost`, the ghosts `ghost..end`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-struct ListBounds {
-    upper: u32,
-    ghost: u32,
-    end: u32,
-}
 
 /// Cell grid with the slot ranges of fluid particles and of ghosts in each cell.
 #[derive(Resource, Debug)]
@@ -105,8 +100,8 @@ pub struct NeighbourGrid {
     pub jump_margin: Real,
     /// No rebuild yet, or one requested: the next gather rebuilds.
     stale: bool,
-    /// The list buffer of each block of [`LIST_BLOCK`] slots.
-    lists: Vec<Vec<u32>>,
+    /// The lists of each block of [`LIST_BLOCK`] slots.
+    lists: Vec<ListBlock>,
     /// Store slot i's lists in `lists[i / LIST_BLOCK]`.
     bounds: Vec<ListBounds>,
     /// The order of the column tasks of [`Self::for_each_pair`].
@@ -264,53 +259,42 @@ impl NeighbourGrid {
         use rayon::prelude::*;
         let n = fluid_pos.len();
         let reach = self.support + self.skin;
-        let reach2 = reach * reach;
-        self.lists.resize_with(n.div_ceil(LIST_BLOCK), Vec::new);
+        self.lists
+            .resize_with(n.div_ceil(LIST_BLOCK), ListBlock::default);
         self.bounds.resize(n, ListBounds::default());
-        let Self {
-            origin,
-            cell_size,
-            nx,
-            nz,
-            fluid_start,
-            ghost_start,
-            lists,
-            bounds,
-            ..
-        } = self;
-        let (origin, cell_size, nx, nz) = (*origin, *cell_size, *nx, *nz);
-        let (fluid_start, ghost_start) = (&*fluid_start, &*ghost_start);
-        let reach2 = wide(reach2);
-        // Lists the slots of `pos` from `after` on within support + skin of p, from the cell
-        // block around p.
-        let scan = |p: Point, starts: &[u32], pos: &[Point], after: usize, out: &mut Vec<u32>| {
-            for range in block_rows(origin, cell_size, nx, nz, starts, p) {
-                let range = range.start.max(after)..range.end.max(after);
-                // Every candidate is written and the end advanced by the test, without a
-                // branch: in a moving flow the test is unpredictable.
-                let mut len = out.len();
-                out.resize(len + range.len(), 0);
-                for (j, &q) in pos.iter().enumerate().take(range.end).skip(range.start) {
-                    out[len] = j as u32;
-                    len += usize::from((p - q).length_squared() < reach2);
-                }
-                out.truncate(len);
-            }
-            out.len() as u32
+        let scan = ListScan {
+            origin: self.origin,
+            cell_size: self.cell_size,
+            nx: self.nx,
+            nz: self.nz,
+            reach2: wide(reach * reach),
+            fluid_start: &self.fluid_start,
+            ghost_start: &self.ghost_start,
+            fluid_pos,
+            ghost_pos,
         };
-        lists
+        self.lists
             .par_iter_mut()
-            .zip(bounds.par_chunks_mut(LIST_BLOCK))
+            .zip(self.bounds.par_chunks_mut(LIST_BLOCK))
             .enumerate()
-            .for_each(|(b, (list, bounds))| {
-                list.clear();
-                for (k, bound) in bounds.iter_mut().enumerate() {
-                    let i = b * LIST_BLOCK + k;
-                    let p = fluid_pos[i];
-                    let upper = list.len() as u32;
-                    let ghost = scan(p, fluid_start, fluid_pos, i + 1, list);
-                    let end = scan(p, ghost_start, ghost_pos, 0, list);
-                    *bound = ListBounds { upper, ghost, end };
+            .for_each(|(b, (block, bounds))| {
+                let first = b * LIST_BLOCK;
+                // The block's slots lie in the cell row of its first and those above, their
+                // ghosts in the same rows and the one below.
+                let (_, cz) = scan.cell_xz(fluid_pos[first]);
+                let ghost_base = scan.ghost_start[cz.saturating_sub(1) * scan.nx];
+                if let ListBuffer::Offsets(entries) = &mut block.entries {
+                    if scan.fill(first, true, ghost_base as usize, entries, bounds) {
+                        block.ghost_base = ghost_base;
+                        return;
+                    }
+                    // A row of cells too long for 16-bit offsets: this block keeps slots
+                    // from now on (allocated once).
+                    block.entries = ListBuffer::Slots(Vec::new());
+                }
+                if let ListBuffer::Slots(entries) = &mut block.entries {
+                    let fits = scan.fill(first, false, 0, entries, bounds);
+                    debug_assert!(fits, "u32 slots always fit");
                 }
             });
     }
@@ -389,21 +373,26 @@ impl NeighbourGrid {
                 }
             }
         }
-        let list = &self.lists[i / LIST_BLOCK];
         let b = self.bounds[i];
-        for (range, view) in [
-            (b.upper..b.ghost, fluid),
-            (b.ghost..b.end, &ghosts.trimmed()),
-        ] {
-            for &j in &list[range.start as usize..range.end as usize] {
-                let j = j as usize;
-                let r_ij = narrow2(p - view.pos[j]);
-                let r2 = r_ij.length_squared();
-                if self.in_support(r2) {
-                    f(view, j, r_ij, r2.sqrt());
+        with_list_entries!(
+            &self.lists[i / LIST_BLOCK],
+            i,
+            |entries, fluid_base, ghost_base| {
+                for (range, base, view) in [
+                    (b.upper..b.ghost, fluid_base, fluid),
+                    (b.ghost..b.end, ghost_base, &ghosts.trimmed()),
+                ] {
+                    for &e in &entries[range.start as usize..range.end as usize] {
+                        let j = base + e.offset();
+                        let r_ij = narrow2(p - view.pos[j]);
+                        let r2 = r_ij.length_squared();
+                        if self.in_support(r2) {
+                            f(view, j, r_ij, r2.sqrt());
+                        }
+                    }
                 }
             }
-        }
+        );
     }
 
     /// Visits every pair of fluid particles within the support once, as `pair(sᵢ, sⱼ, i, j,
@@ -485,28 +474,30 @@ impl NeighbourGrid {
                 let cell = cz * self.nx + cx;
                 for i in self.fluid_start[cell] as usize..self.fluid_start[cell + 1] as usize {
                     let p = positions[i];
-                    let list = &self.lists[i / LIST_BLOCK];
                     let b = self.bounds[i];
                     // SAFETY: slot i is in this task's column; see `SharedSums`.
                     let mut s_i = unsafe { shared.read(i) };
-                    for &j in &list[b.upper as usize..b.ghost as usize] {
-                        let j = j as usize;
-                        let r_ij = narrow2(p - positions[j]);
-                        // SAFETY: j ≠ i lies within one column of this task's.
-                        pair(
-                            &mut s_i,
-                            unsafe { shared.get(j) },
-                            i,
-                            j,
-                            r_ij,
-                            r_ij.length_squared(),
-                        );
-                    }
-                    for &j in &list[b.ghost as usize..b.end as usize] {
-                        let j = j as usize;
-                        let r_ij = narrow2(p - ghost_positions[j]);
-                        ghost_pair(&mut s_i, i, j, r_ij, r_ij.length_squared());
-                    }
+                    let block = &self.lists[i / LIST_BLOCK];
+                    with_list_entries!(block, i, |entries, fluid_base, ghost_base| {
+                        for &e in &entries[b.upper as usize..b.ghost as usize] {
+                            let j = fluid_base + e.offset();
+                            let r_ij = narrow2(p - positions[j]);
+                            // SAFETY: j ≠ i lies within one column of this task's.
+                            pair(
+                                &mut s_i,
+                                unsafe { shared.get(j) },
+                                i,
+                                j,
+                                r_ij,
+                                r_ij.length_squared(),
+                            );
+                        }
+                        for &e in &entries[b.ghost as usize..b.end as usize] {
+                            let j = ghost_base + e.offset();
+                            let r_ij = narrow2(p - ghost_positions[j]);
+                            ghost_pair(&mut s_i, i, j, r_ij, r_ij.length_squared());
+                        }
+                    });
                     // SAFETY: as for the read.
                     unsafe { shared.write(i, s_i) };
                 }
@@ -554,6 +545,89 @@ impl<S: Copy> SharedSums<S> {
     #[allow(clippy::mut_from_ref)]
     unsafe fn get(&self, k: usize) -> &mut S {
         unsafe { &mut *self.0.add(k) }
+    }
+}
+
+/// What the list build reads: the grid's cells, the reach (support + skin) squared, and the
+/// binned positions.
+struct ListScan<'a> {
+    origin: Point,
+    cell_size: Real,
+    nx: usize,
+    nz: usize,
+    reach2: f64,
+    fluid_start: &'a [u32],
+    ghost_start: &'a [u32],
+    fluid_pos: &'a [Point],
+    ghost_pos: &'a [Point],
+}
+
+impl ListScan<'_> {
+    /// Cell coordinates of `p`.
+    fn cell_xz(&self, p: Point) -> (usize, usize) {
+        cell_coords(self.origin, self.cell_size, self.nx, self.nz, p)
+    }
+
+    /// Lists, for the block of slots from `first` (as many as `bounds`), the fluid slots
+    /// j > i and the ghosts within the reach, into `entries` (cleared first) and `bounds`:
+    /// the fluid ones as offsets from i when `relative`, else from 0, the ghosts from
+    /// `ghost_base`. False when an offset does not fit `E`.
+    fn fill<E: ListEntry>(
+        &self,
+        first: usize,
+        relative: bool,
+        ghost_base: usize,
+        entries: &mut Vec<E>,
+        bounds: &mut [ListBounds],
+    ) -> bool {
+        entries.clear();
+        let mut overflow = false;
+        for (k, bound) in bounds.iter_mut().enumerate() {
+            let i = first + k;
+            let p = self.fluid_pos[i];
+            let fluid_base = if relative { i } else { 0 };
+            let upper = entries.len() as u32;
+            let fluid = (self.fluid_start, self.fluid_pos);
+            let ghost = self.scan(p, fluid, i + 1, fluid_base, entries, &mut overflow);
+            let ghosts = (self.ghost_start, self.ghost_pos);
+            let end = self.scan(p, ghosts, ghost_base, ghost_base, entries, &mut overflow);
+            *bound = ListBounds { upper, ghost, end };
+        }
+        !overflow
+    }
+
+    /// Appends the slots j ≥ `after` of `(starts, pos)` within the reach of p, from the
+    /// cell block around p, as offsets from `base`; sets `overflow` if one does not fit.
+    /// Returns the entries' new length.
+    #[inline(always)]
+    fn scan<E: ListEntry>(
+        &self,
+        p: Point,
+        (starts, pos): (&[u32], &[Point]),
+        after: usize,
+        base: usize,
+        out: &mut Vec<E>,
+        overflow: &mut bool,
+    ) -> u32 {
+        let (origin, cell_size) = (self.origin, self.cell_size);
+        for range in block_rows(origin, cell_size, self.nx, self.nz, starts, p) {
+            let range = range.start.max(after)..range.end.max(after);
+            // Every candidate is written and the end advanced by the test, without a
+            // branch: in a moving flow the test is unpredictable.
+            let mut len = out.len();
+            out.resize(len + range.len(), E::default());
+            let mut wide_offset = false;
+            for (j, &q) in pos.iter().enumerate().take(range.end).skip(range.start) {
+                let offset = j - base;
+                out[len] = E::truncated(offset);
+                let inside = (p - q).length_squared() < self.reach2;
+                wide_offset |= inside & (offset > E::MAX);
+                len += usize::from(inside);
+            }
+            *overflow |= wide_offset;
+            out.truncate(len);
+        }
+        out.len() as u32
     }
 }
 
@@ -688,13 +762,43 @@ mod tests {
     #[test]
     fn symmetric_pairs_give_every_particle_the_sums_of_its_own_neighbours() {
         let (grid, pos, ghosts) = cloud(60, 20, None);
-        let sums = pair_sums(&grid, &pos, &ghosts);
+        assert!(
+            (grid.lists.iter()).all(|b| matches!(b.entries, ListBuffer::Offsets(_))),
+            "a small grid's lists are 16-bit offsets"
+        );
+        assert_pair_sums_are_each_particles_own(&grid, &pos, &ghosts);
+    }
+
+    #[test]
+    fn blocks_whose_offsets_pass_16_bits_keep_slots_and_the_same_sums() {
+        // 18,000 particles across: about 79,000 in a row of cells, so a neighbour in the row
+        // above lies more than 65,535 slots on; the top row's blocks see only their own row.
+        let (grid, pos, ghosts) = cloud(18_000, 20, None);
+        let slots = (grid.lists.iter())
+            .filter(|b| matches!(b.entries, ListBuffer::Slots(_)))
+            .count();
+        assert!(
+            slots > 0 && slots < grid.lists.len(),
+            "{slots} of {} blocks keep slots",
+            grid.lists.len()
+        );
+        assert_pair_sums_are_each_particles_own(&grid, &pos, &ghosts);
+    }
+
+    /// Checks that the symmetric pass gives every particle the count and sums of its own
+    /// neighbours, as [`NeighbourGrid::for_each_neighbour`] visits them.
+    fn assert_pair_sums_are_each_particles_own(
+        grid: &NeighbourGrid,
+        pos: &[Point],
+        ghosts: &[Point],
+    ) {
+        let sums = pair_sums(grid, pos, ghosts);
         let store = crate::particles::ParticleStore::with_len(pos.len());
         let mut ghost_store = crate::particles::ParticleStore::with_len(ghosts.len());
-        ghost_store.pos.clone_from(&ghosts);
+        ghost_store.pos = ghosts.to_vec();
         let (fluid_view, ghost_view) = (
             crate::particles::FieldView {
-                pos: &pos,
+                pos,
                 ..store.fields()
             },
             ghost_store.fields(),
