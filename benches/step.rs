@@ -4,7 +4,9 @@
 //! continuity + momentum pair loop, free-surface count, APD (sums, shift), VXSPH, the short per-particle
 //! loops (equation of state, predictor, corrector, body force, ghost mirror, write-back,
 //! diagnostics), and one full step. Each part runs alone on a state prepared by 20 full
-//! steps.
+//! steps; the parts that move the particles (the predictor, APD's shift) and the full step
+//! each get a fresh one, so that no part runs on a state the others have pushed past the
+//! diagnostics' checks.
 //!
 //! `cargo bench --bench step`
 
@@ -92,21 +94,12 @@ fn parts(c: &mut Criterion) {
         free_surface::count_neighbours,
         nothing,
     );
-    // The short loops between the pair passes, each a few nanoseconds per particle; before
-    // APD, whose repeated shifts would move the particles far enough to fail the
-    // diagnostics' list check (after which the check returns at once).
+    // The short loops between the pair passes, each a few nanoseconds per particle.
     bench_system(
         &mut g,
         w,
         "equation of state",
         equation_of_state::equation_of_state,
-        nothing,
-    );
-    bench_system(
-        &mut g,
-        w,
-        "predictor half step",
-        predictor_corrector::predict,
         nothing,
     );
     bench_system(
@@ -138,12 +131,32 @@ fn parts(c: &mut Criterion) {
         slosh_ecs::diagnostics::check_state,
         nothing,
     );
+    // A check that had failed would return at once, timing nothing.
+    assert!(
+        (w.resource::<slosh_ecs::diagnostics::RunStatus>().failure).is_none(),
+        "the diagnostics ran on a failed state"
+    );
     bench_system(&mut g, w, "APD sums", apd::apd_sums, nothing);
-    bench_system(&mut g, w, "APD shift", apd::apd_shift, nothing);
     bench_system(&mut g, w, "VXSPH", vxsph::vxsph, nothing);
+    // Each iteration of these moves the particles again: a state of their own.
+    bench_system(
+        &mut g,
+        &mut case1().world,
+        "predictor half step",
+        predictor_corrector::predict,
+        nothing,
+    );
+    bench_system(
+        &mut g,
+        &mut case1().world,
+        "APD shift",
+        apd::apd_shift,
+        nothing,
+    );
     g.finish();
     let mut g = c.benchmark_group("case1 step");
     g.sample_size(20);
+    let mut sim = case1();
     g.bench_function("one full step", |b| b.iter(|| sim.step().unwrap()));
     g.finish();
 }
