@@ -21,29 +21,24 @@ pub(super) trait ListEntry: Copy + Default + Send + Sync {
     fn offset(self) -> usize;
 }
 
-impl ListEntry for u16 {
-    const MAX: usize = u16::MAX as usize;
-    #[inline(always)]
-    fn truncated(offset: usize) -> Self {
-        offset as u16
-    }
-    #[inline(always)]
-    fn offset(self) -> usize {
-        usize::from(self)
-    }
+/// [`ListEntry`] for the unsigned integer types that hold entries.
+macro_rules! list_entry_for {
+    ($($t:ty),*) => {$(
+        impl ListEntry for $t {
+            const MAX: usize = <$t>::MAX as usize;
+            #[inline(always)]
+            fn truncated(offset: usize) -> Self {
+                offset as $t
+            }
+            #[inline(always)]
+            fn offset(self) -> usize {
+                self as usize
+            }
+        }
+    )*};
 }
 
-impl ListEntry for u32 {
-    const MAX: usize = u32::MAX as usize;
-    #[inline(always)]
-    fn truncated(offset: usize) -> Self {
-        offset as u32
-    }
-    #[inline(always)]
-    fn offset(self) -> usize {
-        self as usize
-    }
-}
+list_entry_for!(u16, u32);
 
 /// One block's entries, in the narrowest form that holds them.
 #[derive(Debug)]
