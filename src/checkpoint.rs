@@ -25,7 +25,7 @@ use crate::output::OutputClock;
 use crate::particles::{Density, ParticleId, ParticleStore, Phase, Position, Pressure, Velocity};
 use crate::schedule::NeighbourSearch;
 use crate::simulation::Simulation;
-use crate::systems::free_slip_walls::WallContacts;
+use crate::tank::WallContacts;
 use std::io::Write;
 use std::path::Path;
 
@@ -110,10 +110,7 @@ impl Checkpoint {
                 .world
                 .get_resource::<OutputClock>()
                 .map_or(0, |o| o.frames),
-            wall_reflections: sim
-                .world
-                .get_resource::<WallContacts>()
-                .map_or(0, |c| c.total),
+            wall_reflections: sim.world.resource::<WallContacts>().total,
             particles,
             grid,
             skin: nb.skin,
@@ -154,9 +151,7 @@ impl Checkpoint {
         if let Some(mut out) = sim.world.get_resource_mut::<OutputClock>() {
             out.frames = self.output_frames;
         }
-        if let Some(mut c) = sim.world.get_resource_mut::<WallContacts>() {
-            c.total = self.wall_reflections;
-        }
+        sim.world.resource_mut::<WallContacts>().total = self.wall_reflections;
         if !self.grid.is_empty() {
             self.restore_grid(sim);
         }

@@ -8,9 +8,8 @@ use crate::clock::SimClock;
 use crate::fluid::Fluid;
 use crate::math::{Real, wide2};
 use crate::neighbours::NeighbourGrid;
-use crate::particles::ParticleStore;
+use crate::particles::{ParticleShifts, ParticleStore};
 use crate::simulation::SceneResource;
-use crate::systems::apd::Apd;
 use crate::tank::Tank;
 use bevy_ecs::prelude::*;
 use std::fmt;
@@ -73,7 +72,7 @@ pub fn check_state(
     fluid: Res<Fluid>,
     scene: Res<SceneResource>,
     clock: Res<SimClock>,
-    apd: Option<Res<Apd>>,
+    shifts: Res<ParticleShifts>,
     mut status: ResMut<RunStatus>,
 ) {
     if status.failure.is_some() {
@@ -81,9 +80,8 @@ pub fn check_state(
     }
     let bound = scene.0.scheme.density_bound as Real;
     let max_move = 0.5 * grid.skin;
-    let shifts = apd.as_ref().map_or(&[][..], |a| a.shifts());
-    let shifts = if shifts.len() == store.len() {
-        shifts
+    let shifts = if shifts.by_slot.len() == store.len() {
+        &shifts.by_slot[..]
     } else {
         &[]
     };

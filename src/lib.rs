@@ -48,12 +48,14 @@ pub mod prelude {
     pub use crate::kernel::QuinticKernel;
     pub use crate::math::{Point, Real, Vec2, narrow2, wide, wide2};
     pub use crate::neighbours::NeighbourGrid;
+    pub use crate::output::{ProbeTopicId, ProbeTopics, ProbeValue};
     pub use crate::particles::{
-        Density, Mass, ParticleId, ParticleStore, Phase, Position, Pressure, Velocity,
+        Density, Mass, ParticleId, ParticleShifts, ParticleStore, Phase, Position, Pressure,
+        Velocity,
     };
     pub use crate::scene::Scene;
     pub use crate::schedule::{EvalSet, Evaluation, NeighbourSearch, SearchSet, Step, StepSet};
     pub use crate::simulation::{Plugin, Simulation};
-    pub use crate::tank::{Tank, TankKinematics};
+    pub use crate::tank::{Tank, TankKinematics, WallContacts};
     pub use bevy_ecs::prelude::*;
 }

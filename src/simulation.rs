@@ -7,13 +7,16 @@ use crate::diagnostics::{self, Diagnosis, RunStatus};
 use crate::fluid::Fluid;
 use crate::math::Real;
 use crate::neighbours::NeighbourGrid;
-use crate::particles::{FluidLattice, GhostParticles, ParticleStore, spawn_fluid, sync};
+use crate::output::ProbeTopics;
+use crate::particles::{
+    FluidLattice, GhostParticles, ParticleShifts, ParticleStore, spawn_fluid, sync,
+};
 use crate::scene::Scene;
 use crate::schedule::{
     Evaluation, NeighbourSearch, Step, StepSet, evaluation_schedule, neighbour_search_schedule,
     step_schedule, stepping,
 };
-use crate::tank::{Tank, TankKinematics};
+use crate::tank::{Tank, TankKinematics, WallContacts};
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{IntoScheduleConfigs, ScheduleLabel};
 use bevy_ecs::system::ScheduleSystem;
@@ -70,6 +73,9 @@ impl Simulation {
         world.insert_resource(GhostParticles::default());
         world.insert_resource(NeighbourGrid::new(&tank, fluid.kernel.support()));
         world.insert_resource(RunStatus::default());
+        world.insert_resource(WallContacts::default());
+        world.insert_resource(ParticleShifts::default());
+        world.insert_resource(ProbeTopics::default());
         // Resources are entities in bevy_ecs, each in a sparse set indexed by entity: one
         // spawned after the particles would cost 4 bytes per particle. Indices taken here
         // and freed to the allocator's shared list once the particles exist (more than its
@@ -171,9 +177,7 @@ impl Simulation {
             self.world.resource::<Fluid>(),
             self.world.resource::<Tank>(),
             self.clock(),
-            self.world
-                .get_resource::<crate::systems::free_slip_walls::WallContacts>()
-                .map_or(0, |c| c.total),
+            self.world.resource::<WallContacts>().total,
         )
     }
 

@@ -18,6 +18,16 @@ pub struct Tank {
     pub height: Real,
 }
 
+/// Particles the wall treatment has put back inside the tank since the start of the run
+/// (`wall_reflections` in `/stats`, kept in checkpoints). The engine inserts it; a wall
+/// treatment counts its contacts into it (the stock free-slip walls: one per particle
+/// reflected back after the corrector).
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct WallContacts {
+    /// Reflections since the start of the run.
+    pub total: u64,
+}
+
 /// One mirror image across one or two walls (two for the corner images).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Mirror {

@@ -27,7 +27,7 @@
 
 use crate::clock::SimClock;
 use crate::neighbours::NeighbourGrid;
-use crate::particles::{GhostParticles, ParticleStore, Phase};
+use crate::particles::{GhostParticles, ParticleShifts, ParticleStore, Phase};
 use crate::prelude::*;
 use crate::scene::{ApdVelocity, ShiftingPass};
 use crate::systems::free_surface::{
@@ -56,17 +56,7 @@ pub struct Apd {
     pub beta: Real,
     /// Largest displacement per step \[m\]; 0 for no cap.
     pub max_shift: Real,
-    shift: Vec<Vec2>,
     sums: Vec<ApdSum>,
-}
-
-impl Apd {
-    /// This step's shift of each store slot \[m\] (empty before the first step). The shift
-    /// is the step's last move, after every pair pass of the step: the positions those
-    /// passes used are the current ones minus it.
-    pub fn shifts(&self) -> &[Vec2] {
-        &self.shift
-    }
 }
 
 /// One particle's sums over its neighbours: Σⱼ rᵢⱼ/rᵢⱼ³, Σⱼ (uᵢ − uⱼ)Wᵢⱼ, Σⱼ rᵢⱼ, Σⱼ Wᵢⱼ and
@@ -126,7 +116,6 @@ impl Plugin for ApdPlugin {
             velocity: self.velocity,
             beta: self.beta,
             max_shift: self.max_shift,
-            shift: Vec::new(),
             sums: Vec::new(),
         });
         // A shift is a jump beyond the motion with the velocity: the kept neighbour lists
@@ -209,9 +198,14 @@ pub fn apd_sums(
     }
 }
 
-/// Computes every interior particle's displacement from [`apd_sums`], then moves it.
-pub fn apd_shift(mut store: ResMut<ParticleStore>, clock: Res<SimClock>, mut params: ResMut<Apd>) {
-    let params = &mut *params;
+/// Computes every interior particle's displacement from [`apd_sums`], then moves it; the
+/// displacements go to [`ParticleShifts`] (the step's last move, after every pair pass).
+pub fn apd_shift(
+    mut store: ResMut<ParticleStore>,
+    clock: Res<SimClock>,
+    params: Res<Apd>,
+    mut shifts: ResMut<ParticleShifts>,
+) {
     let scale = params.beta * clock.dt as Real;
     let u_max = match params.velocity {
         ApdVelocity::Global => store
@@ -223,10 +217,10 @@ pub fn apd_shift(mut store: ResMut<ParticleStore>, clock: Res<SimClock>, mut par
     };
     let local = params.velocity == ApdVelocity::Local;
     let cap = params.max_shift;
-    params.shift.resize(store.len(), Vec2::ZERO);
+    shifts.by_slot.resize(store.len(), Vec2::ZERO);
     let phase = &store.phase;
-    params
-        .shift
+    shifts
+        .by_slot
         .par_iter_mut()
         .zip(params.sums.par_iter())
         .enumerate()
@@ -257,6 +251,6 @@ pub fn apd_shift(mut store: ResMut<ParticleStore>, clock: Res<SimClock>, mut par
     store
         .pos
         .par_iter_mut()
-        .zip(params.shift.par_iter())
+        .zip(shifts.by_slot.par_iter())
         .for_each(|(p, d)| *p += wide2(*d));
 }

@@ -45,7 +45,6 @@ pub struct GhostPressure(pub WallPressure);
 impl Plugin for FreeSlipWallsPlugin {
     fn build(&self, sim: &mut Simulation) {
         sim.insert_resource(GhostPressure(self.pressure));
-        sim.insert_resource(WallContacts::default());
         sim.add_systems(NeighbourSearch, build_ghosts.in_set(SearchSet::Ghosts));
         sim.add_systems(
             Step,
@@ -55,13 +54,6 @@ impl Plugin for FreeSlipWallsPlugin {
         );
         sim.add_systems(Evaluation, mirror_ghosts.in_set(EvalSet::Ghosts));
     }
-}
-
-/// Particles reflected back from a wall.
-#[derive(Resource, Clone, Copy, Debug, Default)]
-pub struct WallContacts {
-    /// Reflections since the start of the run.
-    pub total: u64,
 }
 
 /// Reflects particles that crossed a wall during the step back inside.

@@ -1,6 +1,10 @@
 //! The stock systems: the physics of the paper's scheme and the probes, one file per system,
 //! each a [`Plugin`] built only on the engine's public API, the same API a
-//! user's plugin has.
+//! user's plugin has. What they hand back to the engine goes through engine resources a
+//! user's plugin can fill as well: the wall contacts ([`crate::tank::WallContacts`]), the
+//! moves made after the pair passes ([`crate::particles::ParticleShifts`]) and the probes'
+//! MCAP topics ([`crate::output::ProbeTopics`]); the engine names no stock system
+//! (`tests/layering.rs`).
 //!
 //! | file                     | plugin                     | set(s)                                | on when            |
 //! |--------------------------|----------------------------|---------------------------------------|--------------------|

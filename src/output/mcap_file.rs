@@ -7,8 +7,9 @@
 //! * `/tf` — `foxglove.FrameTransform` `world` → `tank`, translation = tank displacement.
 //! * `/tank/walls` — `foxglove.SceneUpdate`: the tank outline (floor, walls, roof) in frame
 //!   `tank`, frame-locked, re-sent with every frame so that seeking always finds it.
-//! * `/probes/<name>` — JSON `slosh.ElevationProbe`: `elevation` [m above the still level],
-//!   `x`, `surface_particles`, `time`.
+//! * every topic the probes declare in [`ProbeTopics`], with the schema they give: the stock
+//!   elevation probes' `/probes/<name>` — JSON `slosh.ElevationProbe`: `elevation` [m above
+//!   the still level], `x`, `surface_particles`, `time`.
 //! * `/stats` — JSON `slosh.RunStats`: see [`RunStats`].
 //!
 //! Log time is simulated time, in nanoseconds from an epoch at t = 0 (a run has no
@@ -17,7 +18,7 @@
 //! With a live address the same channels are also served by the SDK's Foxglove WebSocket
 //! server (protocol `foxglove.sdk.v1`) while the run goes on.
 
-use super::{OutputClock, RunStats, output_due};
+use super::{OutputClock, ProbeTopics, RunStats, output_due};
 use crate::clock::SimClock;
 use crate::fluid::Fluid;
 use crate::math::{Real, wide};
@@ -26,9 +27,7 @@ use crate::particles::{
 };
 use crate::prelude::{Plugin, Simulation, StepSet};
 use crate::schedule::Step;
-use crate::systems::elevation_probe::ProbeReadings;
-use crate::systems::free_slip_walls::WallContacts;
-use crate::tank::{Tank, TankKinematics};
+use crate::tank::{Tank, TankKinematics, WallContacts};
 use bevy_ecs::prelude::*;
 use foxglove::messages::packed_element_field::NumericType;
 use foxglove::messages::{
@@ -47,18 +46,6 @@ use std::sync::Arc;
 
 /// Key/value facts about the run, stored as the MCAP metadata record `run`.
 pub type RunMetadata = BTreeMap<String, String>;
-
-const PROBE_SCHEMA: &str = r#"{
-  "title": "slosh.ElevationProbe",
-  "type": "object",
-  "properties": {
-    "time": {"type": "number", "description": "simulated time [s]"},
-    "elevation": {"type": "number", "description": "free-surface elevation above the still-water level [m]"},
-    "x": {"type": "number", "description": "probe centre, tank frame [m]"},
-    "surface_particles": {"type": "integer", "description": "free-surface particles averaged"}
-  },
-  "required": ["time", "elevation", "x", "surface_particles"]
-}"#;
 
 const STATS_SCHEMA: &str = r#"{
   "title": "slosh.RunStats",
@@ -139,8 +126,9 @@ pub struct McapOutput {
     tf: Channel<FrameTransform>,
     walls: Channel<SceneUpdate>,
     stats: Arc<RawChannel>,
-    probes: Vec<Arc<RawChannel>>,
-    probe_topics_made: bool,
+    /// The channel of each declared probe topic, by its index in [`ProbeTopics`] (`None`
+    /// where it could not be opened).
+    probes: Vec<Option<Arc<RawChannel>>>,
     context: Arc<Context>,
     buffer: Vec<u8>,
     /// Wall time spent in output so far [s].
@@ -193,7 +181,6 @@ impl McapOutput {
             walls,
             stats,
             probes: Vec::new(),
-            probe_topics_made: false,
             context,
             buffer: Vec::new(),
             seconds: 0.0,
@@ -237,12 +224,12 @@ fn json_channel(
     context: &Arc<Context>,
     topic: &str,
     name: &str,
-    schema: &'static str,
+    schema: &str,
 ) -> std::io::Result<Arc<RawChannel>> {
     ChannelBuilder::new(topic)
         .context(context)
         .message_encoding("json")
-        .schema(Schema::new(name, "jsonschema", schema.as_bytes()))
+        .schema(Schema::new(name, "jsonschema", schema.as_bytes().to_vec()))
         .build_raw()
         .map_err(std::io::Error::other)
 }
@@ -330,8 +317,8 @@ pub fn write_frame(
     fluid: Res<Fluid>,
     tank: Res<Tank>,
     kinematics: Res<TankKinematics>,
-    probes: Option<Res<ProbeReadings>>,
-    contacts: Option<Res<WallContacts>>,
+    probes: Res<ProbeTopics>,
+    contacts: Res<WallContacts>,
     particles: Query<(
         &ParticleId,
         &Position,
@@ -405,36 +392,29 @@ pub fn write_frame(
     }
     out.walls
         .log_with_time(&tank_outline(&tank, timestamp(log_time)), log_time);
-    if let Some(probes) = probes {
-        if !out.probe_topics_made {
-            for spec in &probes.probes {
-                let topic = format!("/probes/{}", spec.name);
-                match json_channel(&out.context, &topic, "slosh.ElevationProbe", PROBE_SCHEMA) {
-                    Ok(ch) => out.probes.push(ch),
-                    Err(e) => eprintln!("warning: cannot create {topic}: {e}"),
-                }
-            }
-            out.probe_topics_made = true;
+    for declared in &probes.topics()[out.probes.len()..] {
+        let channel = json_channel(
+            &out.context,
+            &declared.topic,
+            &declared.schema_name,
+            &declared.schema,
+        );
+        if let Err(e) = &channel {
+            eprintln!("warning: cannot create {}: {e}", declared.topic);
         }
-        for ((channel, spec), reading) in
-            out.probes.iter().zip(&probes.probes).zip(&probes.readings)
-        {
-            let msg = serde_json::json!({
-                "time": t,
-                "elevation": reading.elevation,
-                "x": spec.x,
-                "surface_particles": reading.surface_particles,
-            });
+        out.probes.push(channel.ok());
+    }
+    for (index, channel) in out.probes.iter().enumerate() {
+        if let Some(channel) = channel {
             channel.log_with_meta(
-                msg.to_string().as_bytes(),
+                probes.message(index, t).to_string().as_bytes(),
                 PartialMetadata {
                     log_time: Some(log_time),
                 },
             );
         }
     }
-    let reflections = contacts.map_or(0, |c| c.total);
-    let stats = RunStats::measure(&store, ghosts.len(), &fluid, &tank, &clock, reflections);
+    let stats = RunStats::measure(&store, ghosts.len(), &fluid, &tank, &clock, contacts.total);
     if let Ok(json) = serde_json::to_vec(&stats) {
         out.stats.log_with_meta(
             &json,

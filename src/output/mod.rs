@@ -1,13 +1,15 @@
-//! Output: run statistics, the MCAP file, and CSV tables.
+//! Output: run statistics, the probes' topics, the MCAP file, and CSV tables.
 //!
 //! Output happens at a fixed rate in simulated time (the scene's `output.rate`), independent
 //! of Δt: after the first step that reaches each output time, and once at t = 0.
 
 pub mod csv;
 mod mcap_file;
+mod probe_topics;
 mod stats;
 
 pub use mcap_file::{McapOutputPlugin, RunMetadata, close_output};
+pub use probe_topics::{ProbeTopic, ProbeTopicId, ProbeTopics, ProbeValue};
 pub use stats::RunStats;
 
 use crate::clock::SimClock;

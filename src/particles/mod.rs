@@ -12,11 +12,13 @@
 
 mod components;
 mod ghosts;
+mod shifts;
 mod spawn;
 mod store;
 pub mod sync;
 
 pub use components::{Density, Mass, ParticleId, Phase, Position, Pressure, Velocity};
 pub use ghosts::GhostParticles;
+pub use shifts::ParticleShifts;
 pub use spawn::{FluidLattice, spawn_fluid};
 pub use store::{FieldView, PairResults, ParticleStore};
