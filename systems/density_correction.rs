@@ -5,7 +5,10 @@
 //! leaves to Özbulut et al. 2014). The zeroth-order normalisation makes it exact for a
 //! constant density and keeps it consistent next to the free surface, where the support is
 //! truncated. It removes the high-frequency density (and so pressure) noise that
-//! the continuity equation accumulates.
+//! the continuity equation accumulates. The ghosts take the filtered densities of their
+//! sources at once, so that VXSPH, later in the same step, reads one density field on
+//! both sides of a wall (their pressures follow at the next equation of state, as the
+//! fluid's do).
 
 use crate::clock::SimClock;
 use crate::fluid::Fluid;
@@ -41,7 +44,7 @@ impl Plugin for ShepardFilterPlugin {
 /// Applies the filter on steps that are multiples of the period.
 pub fn shepard_filter(
     mut store: ResMut<ParticleStore>,
-    ghosts: Res<GhostParticles>,
+    mut ghosts: ResMut<GhostParticles>,
     grid: Res<NeighbourGrid>,
     fluid: Res<Fluid>,
     clock: Res<SimClock>,
@@ -72,4 +75,5 @@ pub fn shepard_filter(
             *out = num / den;
         });
     store.rho.copy_from_slice(&filter.filtered);
+    ghosts.copy_density_from(&store);
 }

@@ -66,6 +66,15 @@ impl GhostParticles {
         self.sound_speed.resize(n, 0.0);
     }
 
+    /// Copies each source's density to its ghosts: for a system that changes the fluid's
+    /// densities after the ghosts were refreshed in the step (the density filter), so that
+    /// the passes after it (VXSPH) see one density field on both sides of a wall.
+    pub fn copy_density_from(&mut self, store: &ParticleStore) {
+        for (rho, &s) in self.rho.iter_mut().zip(&self.source) {
+            *rho = store.rho[s as usize];
+        }
+    }
+
     /// Refreshes every ghost from its source: mirrored position and velocity, copied density,
     /// mass and sound speed. The pressure is the source's, plus ρ f·(r_ghost − r_source) when
     /// a body force per unit mass `f` is given and that term is positive: the wall-normal
