@@ -3,7 +3,6 @@
 //! of JSON.
 
 use super::load_scene;
-use crate::checkpoint::Checkpoint;
 use crate::neighbours::NeighbourGrid;
 use crate::particles::{GhostParticles, ParticleStore};
 use crate::profile::SetProfile;
@@ -77,24 +76,23 @@ pub fn bench(args: &BenchArgs) -> i32 {
             return 2;
         }
     };
-    let resume = match &args.resume {
-        Some(path) if args.scale != 1.0 => {
-            eprintln!(
-                "error: --resume {}: a checkpoint holds the scene at its own resolution; \
-                 drop --scale {}",
-                path.display(),
-                args.scale
-            );
+    if let Some(path) = &args.resume
+        && args.scale != 1.0
+    {
+        eprintln!(
+            "error: --resume {}: a checkpoint holds the scene at its own resolution; \
+             drop --scale {}",
+            path.display(),
+            args.scale
+        );
+        return 2;
+    }
+    let resume = match super::read_resume(args.resume.as_deref(), &text) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
             return 2;
         }
-        Some(path) => match Checkpoint::read_for(path, &text) {
-            Ok(c) => Some((path, c)),
-            Err(e) => {
-                eprintln!("error: {}: {e}", path.display());
-                return 2;
-            }
-        },
-        None => None,
     };
     scene.fluid.spacing /= args.scale;
     scene.scheme.time_step /= args.scale;

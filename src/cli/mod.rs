@@ -90,6 +90,20 @@ fn batch_setup(
     Ok((pool, level))
 }
 
+/// The checkpoint `--resume` names, read for the scene `scene_text` (none without
+/// `--resume`). An error is the one-line message for exit code 2.
+fn read_resume<'a>(
+    path: Option<&'a std::path::Path>,
+    scene_text: &str,
+) -> Result<Option<(&'a std::path::Path, crate::checkpoint::Checkpoint)>, String> {
+    path.map(|path| {
+        crate::checkpoint::Checkpoint::read_for(path, scene_text)
+            .map(|checkpoint| (path, checkpoint))
+            .map_err(|e| format!("{}: {e}", path.display()))
+    })
+    .transpose()
+}
+
 /// Entry point of the binary; returns the process exit code (0 success, 1 run failed part
 /// way, 2 bad input).
 pub fn main() -> i32 {

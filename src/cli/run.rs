@@ -114,15 +114,12 @@ fn run_in_pool(args: &RunArgs, threads: usize) -> i32 {
         eprintln!("error: --checkpoint-every {every}: must be positive");
         return 2;
     }
-    let resume = match &args.resume {
-        Some(ckpt_path) => match Checkpoint::read_for(ckpt_path, &text) {
-            Ok(c) => Some((ckpt_path, c)),
-            Err(e) => {
-                eprintln!("error: {}: {e}", ckpt_path.display());
-                return 2;
-            }
-        },
-        None => None,
+    let resume = match super::read_resume(args.resume.as_deref(), &text) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return 2;
+        }
     };
     let out_path = args.out.clone().unwrap_or_else(|| {
         let stem = scene_path
