@@ -15,7 +15,7 @@ use crate::math::wide;
 use crate::output::{ProbeTopicId, ProbeTopics, ProbeValue};
 use crate::particles::{Phase, Position};
 use crate::prelude::*;
-use crate::scene::ProbeSpec;
+use crate::scene::{ProbeSpec, ProbeSurface};
 
 /// The elevation probes of a scene.
 pub struct ElevationProbePlugin {
@@ -45,6 +45,8 @@ pub struct ProbeReadings {
     pub readings: Vec<ProbeReading>,
     /// Each probe's output topic, in the order of `probes`.
     topics: Vec<ProbeTopicId>,
+    /// Scratch of a connected probe: the particles of its band.
+    band: Vec<BandParticle>,
 }
 
 /// The JSON schema of one probe's message.
@@ -83,11 +85,28 @@ impl Plugin for ElevationProbePlugin {
                 )
             })
             .collect();
+        // A connected probe's scratch, sized for twice the particles its band holds at rest
+        // spacing over the tank's height, so that the step does not allocate.
+        let spacing = wide(sim.world.resource::<Fluid>().spacing);
+        let height = wide(sim.world.resource::<Tank>().height);
+        let band = self
+            .probes
+            .iter()
+            .filter_map(|spec| match spec.surface {
+                ProbeSurface::Connected { gap } => {
+                    let across = spec.width / spacing + 2.0 * gap + 2.0;
+                    Some(2 * (across * (height / spacing + 2.0)) as usize)
+                }
+                ProbeSurface::All => None,
+            })
+            .max()
+            .unwrap_or(0);
         sim.insert_resource(ProbeReadings {
             probes: self.probes.clone(),
             still_level: self.still_level,
             readings: Vec::with_capacity(self.probes.len()),
             topics,
+            band: Vec::with_capacity(band),
         });
         sim.add_systems(Step, read_elevation_probes.in_set(StepSet::Probes));
     }
@@ -101,29 +120,36 @@ pub fn read_elevation_probes(
     fluid: Res<Fluid>,
 ) {
     let probes = &mut *probes;
+    let spacing = wide(fluid.spacing);
     probes.readings.clear();
     for (spec, &topic) in probes.probes.iter().zip(&probes.topics) {
         let half = 0.5 * spec.width;
-        let (mut sum, mut count) = (0.0, 0u32);
-        let mut highest = f64::NEG_INFINITY;
-        for (pos, phase) in &particles {
-            if (pos.0.x - spec.x).abs() <= half {
-                highest = highest.max(pos.0.y);
-                if *phase == Phase::FreeSurface {
-                    sum += pos.0.y;
-                    count += 1;
-                }
+        let (centre, count) = match spec.surface {
+            ProbeSurface::All => all_surface(
+                particles
+                    .iter()
+                    .filter(|(pos, _)| (pos.0.x - spec.x).abs() <= half)
+                    .map(|(pos, phase)| (pos.0.y, *phase == Phase::FreeSurface)),
+            ),
+            ProbeSurface::Connected { gap } => {
+                let gap = gap * spacing;
+                probes.band.clear();
+                probes
+                    .band
+                    .extend(particles.iter().filter_map(|(pos, phase)| {
+                        let dx = (pos.0.x - spec.x).abs();
+                        (dx <= half + gap).then_some(BandParticle {
+                            z: pos.0.y,
+                            in_window: dx <= half,
+                            surface: *phase == Phase::FreeSurface,
+                        })
+                    }));
+                connected_surface(&mut probes.band, gap)
             }
-        }
-        let centre = if count > 0 {
-            sum / f64::from(count)
-        } else {
-            highest
         };
-        let elevation = if centre.is_finite() {
-            centre + spec.surface_offset * wide(fluid.spacing) - probes.still_level
-        } else {
-            -probes.still_level
+        let elevation = match centre {
+            Some(z) => z + spec.surface_offset * spacing - probes.still_level,
+            None => -probes.still_level,
         };
         probes.readings.push(ProbeReading {
             elevation,
@@ -135,5 +161,134 @@ pub fn read_elevation_probes(
             SURFACE_PARTICLES,
             ProbeValue::Count(u64::from(count)),
         );
+    }
+}
+
+/// The paper's reading of a window's particles (height, free surface or not): the mean
+/// height of its free-surface particles and their count; with none, the highest particle's
+/// height; `None` for an empty window.
+fn all_surface(window: impl Iterator<Item = (f64, bool)>) -> (Option<f64>, u32) {
+    let (mut sum, mut count) = (0.0, 0u32);
+    let mut highest = f64::NEG_INFINITY;
+    for (z, surface) in window {
+        highest = highest.max(z);
+        if surface {
+            sum += z;
+            count += 1;
+        }
+    }
+    let centre = if count > 0 {
+        sum / f64::from(count)
+    } else {
+        highest
+    };
+    (centre.is_finite().then_some(centre), count)
+}
+
+/// One particle of a connected probe's band: its height, whether it lies in the probe's
+/// window (the band is wider) and whether it is on the free surface.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct BandParticle {
+    z: f64,
+    in_window: bool,
+    surface: bool,
+}
+
+/// The reading of the water column standing on the bottom. The band's particles (the window
+/// widened by `gap` on each side, so that a window one spacing wide still sees an unbroken
+/// column) are sorted upwards from the bottom (z = 0); the column ends at the first vertical
+/// gap wider than `gap` \[m\]. The reading is the mean height of the column's free-surface
+/// particles in the window and their count; with none, the highest of its particles in the
+/// window, else the column's top; `None` when no particle lies within `gap` of the bottom.
+fn connected_surface(band: &mut [BandParticle], gap: f64) -> (Option<f64>, u32) {
+    band.sort_unstable_by(|a, b| a.z.total_cmp(&b.z));
+    let (mut sum, mut count) = (0.0, 0u32);
+    let (mut top, mut highest_in_window) = (None, None);
+    for p in band.iter() {
+        if p.z - top.unwrap_or(0.0) > gap {
+            break;
+        }
+        top = Some(p.z);
+        if p.in_window {
+            highest_in_window = Some(p.z);
+            if p.surface {
+                sum += p.z;
+                count += 1;
+            }
+        }
+    }
+    if count > 0 {
+        (Some(sum / f64::from(count)), count)
+    } else {
+        (highest_in_window.or(top), 0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A column of rows 0.01 m apart from z = 0.005 to 0.095 m, its top row free surface,
+    /// with a droplet at 0.5 m, flagged free surface too; every other row lies just
+    /// outside the window (in the band only).
+    fn column_with_droplet() -> Vec<BandParticle> {
+        let mut band: Vec<BandParticle> = (0..10)
+            .map(|row| BandParticle {
+                z: 0.005 + 0.01 * f64::from(row),
+                in_window: row % 2 == 1,
+                surface: row == 9,
+            })
+            .collect();
+        band.insert(
+            3,
+            BandParticle {
+                z: 0.5,
+                in_window: true,
+                surface: true,
+            },
+        );
+        band
+    }
+
+    fn in_window(band: &[BandParticle]) -> impl Iterator<Item = (f64, bool)> + '_ {
+        band.iter()
+            .filter(|p| p.in_window)
+            .map(|p| (p.z, p.surface))
+    }
+
+    #[test]
+    fn the_paper_s_reading_counts_a_droplet_and_the_connected_one_does_not() {
+        let mut band = column_with_droplet();
+        let (all, n_all) = all_surface(in_window(&band));
+        assert_eq!(n_all, 2);
+        assert!((all.unwrap() - 0.5 * (0.095 + 0.5)).abs() < 1e-12);
+        // The window's own rows lie 0.02 m apart: the band's rows between them keep the
+        // column whole for a gap of 0.015 m.
+        let (connected, n) = connected_surface(&mut band, 0.015);
+        assert_eq!(n, 1);
+        assert!((connected.unwrap() - 0.095).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_column_without_surface_particles_reads_its_top_and_a_dry_window_nothing() {
+        let mut band: Vec<BandParticle> = column_with_droplet()
+            .into_iter()
+            .map(|p| BandParticle {
+                surface: false,
+                ..p
+            })
+            .collect();
+        assert_eq!(all_surface(in_window(&band)), (Some(0.5), 0));
+        let (top, n) = connected_surface(&mut band, 0.015);
+        assert_eq!(n, 0);
+        assert!((top.unwrap() - 0.095).abs() < 1e-12);
+        // Only a droplet, far above the bottom: no column.
+        let mut droplet = [BandParticle {
+            z: 0.5,
+            in_window: true,
+            surface: true,
+        }];
+        assert_eq!(connected_surface(&mut droplet, 0.015), (None, 0));
+        assert_eq!(all_surface(std::iter::empty()), (None, 0));
     }
 }

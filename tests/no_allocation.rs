@@ -33,7 +33,7 @@ static GLOBAL: Counting = Counting;
 static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 /// Allocations made by `counted`, after `warm_up`, on the full paper scheme (all
-/// corrections, probe) of Case 1 at a coarse spacing. Run inside the pool, as the command
+/// corrections, the paper's probe and a connected one) of Case 1 at a coarse spacing. Run inside the pool, as the command
 /// line does: parallel loops started from a worker thread use its own deque; started from
 /// outside, rayon's global injector allocates a block every 63 jobs.
 fn allocations(
@@ -43,7 +43,12 @@ fn allocations(
     let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let scene = common::scene(
         "case1.ron",
-        &["fluid.spacing=0.03", "scheme.time_step=4e-4"],
+        &[
+            "fluid.spacing=0.03",
+            "scheme.time_step=4e-4",
+            "probes=[(name: \"left\", x: -0.815, width: 0.02), \
+             (name: \"column\", x: -0.815, width: 0.02, surface: Connected(gap: 2.0))]",
+        ],
     );
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(2)

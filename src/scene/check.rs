@@ -344,6 +344,16 @@ pub fn check(scene: &Scene) -> Vec<Finding> {
                 "must be finite".to_string(),
             );
         }
+        if let crate::scene::ProbeSurface::Connected { gap } = p.surface
+            && !(gap.is_finite() && gap > 1.0)
+        {
+            error(
+                &format!("probes[{k}].surface.gap"),
+                format!(
+                    "must be above 1 spacing (the rows of a settled column lie one apart), got {gap}"
+                ),
+            );
+        }
     }
     let o = &scene.output;
     if !positive(o.rate) {

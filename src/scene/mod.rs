@@ -296,6 +296,29 @@ pub struct ProbeSpec {
     /// (0.5: a particle's area extends half a spacing above its centre; 0: the paper's raw mean).
     #[serde(default = "default_surface_offset")]
     pub surface_offset: f64,
+    /// Which free-surface particles of the window count (default: all, the paper's).
+    #[serde(default)]
+    pub surface: ProbeSurface,
+}
+
+/// Which free-surface particles in a probe's window make its reading.
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
+pub enum ProbeSurface {
+    /// Every free-surface particle in the window (the paper's definition). A detached
+    /// particle (a droplet, a film left on the roof) in the window counts too.
+    #[default]
+    All,
+    /// Only those of the water column standing on the tank bottom, as a wave gauge sees it:
+    /// the particles of a band around the window (`gap` spacings wider on each side, so
+    /// that a window one spacing wide still sees an unbroken column) taken upwards from the
+    /// bottom, the column ending at the first vertical gap wider than `gap` spacings;
+    /// droplets and roof films above the gap do not count, and with no surface particle of
+    /// the column in the window its highest particle there (else its top) stands in.
+    Connected {
+        /// Widest vertical gap inside the column, in particle spacings (above 1: the rows
+        /// of a settled column lie one spacing apart).
+        gap: f64,
+    },
 }
 
 fn default_probe_width() -> f64 {
