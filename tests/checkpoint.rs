@@ -21,10 +21,7 @@ fn resumed_run_with_a_widened_skin_is_bitwise_identical() {
 /// neighbour lists, with the skin set to `skin_factor` times the starting one (the run does
 /// not narrow it back: the jump margin alone keeps it above a sixteenth of the move).
 fn resumed_run_matches(skin_factor: Real, dir: &str) {
-    let scene = common::scene(
-        "case1.ron",
-        &["fluid.spacing=0.03", "scheme.time_step=4e-4"],
-    );
+    let scene = common::coarse_case1(&[]);
     let dir = common::temp_dir(dir);
     let path = dir.join("a.ckpt");
     let widen = |sim: &mut Simulation| {
@@ -224,10 +221,7 @@ fn command_line_checkpoint_resume_and_bad_checkpoints() {
 
 #[test]
 fn version_1_checkpoint_without_grid_state_still_resumes() {
-    let scene = common::scene(
-        "case1.ron",
-        &["fluid.spacing=0.03", "scheme.time_step=4e-4"],
-    );
+    let scene = common::coarse_case1(&[]);
     let dir = common::temp_dir("checkpoint_v1");
     let (current, v1) = (dir.join("current.ckpt"), dir.join("v1.ckpt"));
     let mut straight = Simulation::from_scene(&scene);
@@ -266,10 +260,7 @@ fn version_1_checkpoint_without_grid_state_still_resumes() {
 fn restore_rebuilds_with_the_simulations_own_systems() {
     // A simulation without the stock walls: its steps never build ghosts, so neither may
     // its restore (the restore runs the same neighbour-search schedule as the steps).
-    let scene = common::scene(
-        "case1.ron",
-        &["fluid.spacing=0.03", "scheme.time_step=4e-4"],
-    );
+    let scene = common::coarse_case1(&[]);
     let without_walls = || {
         let mut sim = Simulation::core(&scene);
         for plugin in slosh_ecs::systems::plugins_for(&scene) {

@@ -8,10 +8,7 @@ use slosh_ecs::prelude::*;
 mod common;
 
 fn sim() -> Simulation {
-    let scene = common::scene(
-        "case1.ron",
-        &["fluid.spacing=0.03", "scheme.time_step=4e-4"],
-    );
+    let scene = common::coarse_case1(&[]);
     Simulation::from_scene(&scene)
 }
 

@@ -58,14 +58,7 @@ impl Plugin for Check {
 
 #[test]
 fn ghosts_carry_their_sources_filtered_density() {
-    let scene = common::scene(
-        "case1.ron",
-        &[
-            "fluid.spacing=0.03",
-            "scheme.time_step=4e-4",
-            "scheme.density_correction=Some(Shepard(every: 5))",
-        ],
-    );
+    let scene = common::coarse_case1(&["scheme.density_correction=Some(Shepard(every: 5))"]);
     let mut sim = Simulation::from_scene(&scene);
     sim.add_plugin(Check);
     sim.run_steps(40).unwrap();

@@ -7,10 +7,7 @@ use slosh_ecs::prelude::*;
 mod common;
 
 fn state_hash(threads: usize) -> u64 {
-    let scene = common::scene(
-        "case1.ron",
-        &["fluid.spacing=0.03", "scheme.time_step=4e-4"],
-    );
+    let scene = common::coarse_case1(&[]);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

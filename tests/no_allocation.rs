@@ -41,15 +41,8 @@ fn allocations(
     counted: impl FnOnce(&mut Simulation) + Send,
 ) -> u64 {
     let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let scene = common::scene(
-        "case1.ron",
-        &[
-            "fluid.spacing=0.03",
-            "scheme.time_step=4e-4",
-            "probes=[(name: \"left\", x: -0.815, width: 0.02), \
-             (name: \"column\", x: -0.815, width: 0.02, surface: Connected(gap: 2.0))]",
-        ],
-    );
+    let scene = common::coarse_case1(&["probes=[(name: \"left\", x: -0.815, width: 0.02), \
+             (name: \"column\", x: -0.815, width: 0.02, surface: Connected(gap: 2.0))]"]);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(2)
         .build()

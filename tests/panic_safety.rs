@@ -22,14 +22,7 @@ impl Plugin for Explode {
 
 #[test]
 fn a_panicking_system_leaves_a_readable_file() {
-    let scene = common::scene(
-        "case1.ron",
-        &[
-            "fluid.spacing=0.03",
-            "scheme.time_step=4e-4",
-            "output.rate=250.0",
-        ],
-    );
+    let scene = common::coarse_case1(&["output.rate=250.0"]);
     let dir = common::temp_dir("panic_safety");
     let file = dir.join("p.mcap");
     let path = file.clone();

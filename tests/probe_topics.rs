@@ -41,14 +41,7 @@ fn count_surface(
 
 #[test]
 fn a_user_probe_topic_is_logged_with_every_frame() {
-    let scene = common::scene(
-        "case1.ron",
-        &[
-            "fluid.spacing=0.03",
-            "scheme.time_step=4e-4",
-            "output.rate=250.0",
-        ],
-    );
+    let scene = common::coarse_case1(&["output.rate=250.0"]);
     let dir = common::temp_dir("probe_topics");
     let file = dir.join("p.mcap");
     let mut sim = Simulation::from_scene(&scene);

@@ -19,6 +19,14 @@ pub fn scene(name: &str, overrides: &[&str]) -> Scene {
         .scene
 }
 
+/// Case 1 at a coarse spacing (Δx = 0.03 m, Δt = 4·10⁻⁴ s: about 570 particles, the paper's
+/// full scheme), the tests' small sloshing run, with further overrides.
+pub fn coarse_case1(overrides: &[&str]) -> Scene {
+    let mut all = vec!["fluid.spacing=0.03", "scheme.time_step=4e-4"];
+    all.extend_from_slice(overrides);
+    scene("case1.ron", &all)
+}
+
 /// Steps `sim` until `t_end`, calling `sample` after every step.
 pub fn run_until(sim: &mut Simulation, t_end: f64, mut sample: impl FnMut(&Simulation)) {
     sim.initialise().unwrap_or_else(|d| panic!("{d}"));
