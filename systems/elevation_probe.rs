@@ -6,6 +6,12 @@
 //! centre height is raised by `surface_offset`·Δx (0.5 by default; 0 gives the paper's raw
 //! mean). With no free-surface particle in the window (a dry or fully submerged window), the
 //! highest particle in the window stands in; with no particle at all, the elevation is −D.
+//!
+//! Not in the paper: `surface: Connected(gap)` counts only the water column standing on the
+//! bottom, as a wave gauge sees it (the paper's reading counts a droplet or a film left on
+//! the roof above the window as surface: docs/validation.md, Case 2). See
+//! [`ProbeSurface`] and `connected_surface`.
+//!
 //! Probes read the components: they are ordinary ECS systems. Each probe publishes the
 //! topic `/probes/<name>` (JSON `slosh.ElevationProbe`: `elevation`, `x`,
 //! `surface_particles`, `time`) through the engine's [`ProbeTopics`].
