@@ -6,7 +6,7 @@
 //! | `StepSet`            | what runs there                                              |
 //! |----------------------|--------------------------------------------------------------|
 //! | `First`              | empty: user hook at the start of a step                      |
-//! | `NeighbourGrid`      | run the [`NeighbourSearch`] schedule                         |
+//! | `NeighbourGrid`      | empty the last step's shifts; run the [`NeighbourSearch`] schedule |
 //! | `PredictorEvaluation`| run the [`Evaluation`] schedule at tⁿ (state n)              |
 //! | `Predict`            | predictor half step                                          |
 //! | `CorrectorEvaluation`| run the [`Evaluation`] schedule at tⁿ + Δt/2                 |

@@ -9,7 +9,7 @@ use crate::math::Real;
 use crate::neighbours::NeighbourGrid;
 use crate::output::ProbeTopics;
 use crate::particles::{
-    FluidLattice, GhostParticles, ParticleShifts, ParticleStore, spawn_fluid, sync,
+    FluidLattice, GhostParticles, ParticleShifts, ParticleStore, clear_shifts, spawn_fluid, sync,
 };
 use crate::scene::Scene;
 use crate::schedule::{
@@ -100,7 +100,9 @@ impl Simulation {
         sim.add_systems(
             Step,
             (
-                run_neighbour_search.in_set(StepSet::NeighbourGrid),
+                (clear_shifts, run_neighbour_search)
+                    .chain()
+                    .in_set(StepSet::NeighbourGrid),
                 run_evaluation::<true>.in_set(StepSet::PredictorEvaluation),
                 run_evaluation::<false>.in_set(StepSet::CorrectorEvaluation),
                 (advance_clock.run_if(stepping), sync::write_back)

@@ -198,8 +198,8 @@ pub fn apd_sums(
     }
 }
 
-/// Computes every interior particle's displacement from [`apd_sums`], then moves it; the
-/// displacements go to [`ParticleShifts`] (the step's last move, after every pair pass).
+/// Computes every interior particle's displacement from [`apd_sums`] and moves it; the
+/// displacements are added to [`ParticleShifts`] (moves after the step's last pair pass).
 pub fn apd_shift(
     mut store: ResMut<ParticleStore>,
     clock: Res<SimClock>,
@@ -218,15 +218,13 @@ pub fn apd_shift(
     let local = params.velocity == ApdVelocity::Local;
     let cap = params.max_shift;
     shifts.by_slot.resize(store.len(), Vec2::ZERO);
-    let phase = &store.phase;
-    shifts
-        .by_slot
-        .par_iter_mut()
+    let ParticleStore { pos, phase, .. } = &mut *store;
+    pos.par_iter_mut()
+        .zip(shifts.by_slot.par_iter_mut())
         .zip(params.sums.par_iter())
         .enumerate()
         .with_min_len(512)
-        .for_each(|(i, (out, s))| {
-            *out = Vec2::ZERO;
+        .for_each(|(i, ((p, moved), s))| {
             if phase[i] != Phase::Interior || s.count == 0 {
                 return;
             }
@@ -242,15 +240,12 @@ pub fn apd_shift(
             };
             let shift = s.push * (r0 * r0 * u_c * scale);
             let length = shift.length();
-            *out = if cap > 0.0 && length > cap {
+            let shift = if cap > 0.0 && length > cap {
                 shift * (cap / length)
             } else {
                 shift
             };
+            *p += wide2(shift);
+            *moved += shift;
         });
-    store
-        .pos
-        .par_iter_mut()
-        .zip(shifts.by_slot.par_iter())
-        .for_each(|(p, d)| *p += wide2(*d));
 }

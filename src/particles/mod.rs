@@ -19,6 +19,6 @@ pub mod sync;
 
 pub use components::{Density, Mass, ParticleId, Phase, Position, Pressure, Velocity};
 pub use ghosts::GhostParticles;
-pub use shifts::ParticleShifts;
+pub use shifts::{ParticleShifts, clear_shifts};
 pub use spawn::{FluidLattice, spawn_fluid};
 pub use store::{FieldView, PairResults, ParticleStore};
