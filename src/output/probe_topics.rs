@@ -11,7 +11,8 @@
 //! [`ProbeTopics::set`] takes `&self` (each field is an atomic cell): probe systems read the
 //! resource with `Res<ProbeTopics>`, so that two probes in `StepSet::Probes` need no order
 //! between them, which they would if each took it mutably (the schedule refuses ambiguous
-//! order).
+//! order). Setting a field is therefore invisible to bevy's change detection; the output
+//! does not need it (it logs every topic at every frame).
 
 use bevy_ecs::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -81,7 +82,10 @@ pub struct ProbeTopics {
 
 impl ProbeTopics {
     /// Declares a topic with its JSON schema and its fields' first values; a field keeps
-    /// the kind (number or count) of its first value.
+    /// the kind (number or count) of its first value. The output adds `time` to every
+    /// message, so no field may take that name (a plugin's programming error: panics). The
+    /// topic's name is the plugin's to keep apart from the others' (the stock elevation
+    /// probes take `/probes/<name>` for each scene probe).
     pub fn declare(
         &mut self,
         topic: impl Into<String>,
@@ -92,6 +96,10 @@ impl ProbeTopics {
         let fields = fields
             .iter()
             .map(|&(name, value)| {
+                assert!(
+                    name != "time",
+                    "probe field `time` is the output's own (the simulated time)"
+                );
                 let field = ProbeField {
                     name: name.to_string(),
                     count: matches!(value, ProbeValue::Count(_)),
@@ -126,8 +134,8 @@ impl ProbeTopics {
         &self.topics
     }
 
-    /// The message of topic `index` (in declaration order) at simulated time `time` \[s\]:
-    /// its fields and `time`.
+    /// The message of topic `index` (its position in [`Self::topics`]) at simulated time
+    /// `time` \[s\]: its fields and `time`.
     pub fn message(&self, index: usize, time: f64) -> serde_json::Value {
         let mut message = serde_json::Map::new();
         message.insert("time".to_string(), time.into());
@@ -166,6 +174,18 @@ mod tests {
             r#"{"count":7,"level":-0.25,"time":1.5}"#
         );
         assert_eq!(topics.topics()[0].topic, "/probes/a");
+    }
+
+    #[test]
+    #[should_panic(expected = "the output's own")]
+    fn a_field_may_not_be_named_time() {
+        let mut topics = ProbeTopics::default();
+        topics.declare(
+            "/probes/a",
+            "test.Probe",
+            "{}",
+            &[("time", ProbeValue::Number(0.0))],
+        );
     }
 
     #[test]
