@@ -40,14 +40,15 @@ pub struct ProbeReading {
     pub surface_particles: u32,
 }
 
-/// The probes and their latest readings (updated every step).
+/// The probes and their latest readings (updated every step). The probes are fixed when
+/// the plugin is built (their topics are declared then).
 #[derive(Resource, Clone, Debug, Default)]
 pub struct ProbeReadings {
     /// Probe definitions.
-    pub probes: Vec<ProbeSpec>,
+    probes: Vec<ProbeSpec>,
     /// Still-water level \[m\].
-    pub still_level: f64,
-    /// Latest readings, one per probe, in the order of `probes`.
+    still_level: f64,
+    /// Latest readings, one per probe, in the order of [`Self::probes`].
     pub readings: Vec<ProbeReading>,
     /// Each probe's output topic, in the order of `probes`.
     topics: Vec<ProbeTopicId>,
@@ -68,9 +69,18 @@ const PROBE_SCHEMA: &str = r#"{
   "required": ["time", "elevation", "x", "surface_particles"]
 }"#;
 
-/// Field indices of a probe's topic, in the order [`ElevationProbePlugin`] declares them.
+/// Index of the `elevation` field of a probe's topic (the fields in the order
+/// [`ElevationProbePlugin`] declares them: `elevation`, `x`, `surface_particles`).
 const ELEVATION: usize = 0;
+/// Index of the `surface_particles` field (`x`, index 1, is set once, at the declaration).
 const SURFACE_PARTICLES: usize = 2;
+
+impl ProbeReadings {
+    /// The probe definitions, in the order of [`Self::readings`].
+    pub fn probes(&self) -> &[ProbeSpec] {
+        &self.probes
+    }
+}
 
 impl Plugin for ElevationProbePlugin {
     fn build(&self, sim: &mut Simulation) {
@@ -92,16 +102,19 @@ impl Plugin for ElevationProbePlugin {
             })
             .collect();
         // A connected probe's scratch, sized for twice the particles its band holds at rest
-        // spacing over the tank's height, so that the step does not allocate.
+        // spacing over the tank's height (never more than all the particles), so that the
+        // step does not allocate.
         let spacing = wide(sim.world.resource::<Fluid>().spacing);
         let height = wide(sim.world.resource::<Tank>().height);
+        let particles = sim.world.resource::<ParticleStore>().len();
         let band = self
             .probes
             .iter()
             .filter_map(|spec| match spec.surface {
                 ProbeSurface::Connected { gap } => {
                     let across = spec.width / spacing + 2.0 * gap + 2.0;
-                    Some(2 * (across * (height / spacing + 2.0)) as usize)
+                    let band = 2.0 * across * (height / spacing + 2.0);
+                    Some(band.min(particles as f64) as usize)
                 }
                 ProbeSurface::All => None,
             })

@@ -281,7 +281,7 @@ fn default_max_shift() -> f64 {
     0.05
 }
 
-/// A free-surface elevation probe (paper's definition).
+/// A free-surface elevation probe (the paper's definition, unless `surface` says otherwise).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ProbeSpec {
