@@ -104,11 +104,12 @@ fn main() {
     println!("time,pressure");
     let mut step = 0u64;
     let mut failed = false;
-    while sim.clock().time < end && !failed {
+    while sim.clock().time < end {
         if let Err(d) = sim.step() {
             // The file is closed below: what was written up to the failure stays readable.
             eprintln!("error: {d}");
             failed = true;
+            break;
         }
         step += 1;
         if step.is_multiple_of(100) {

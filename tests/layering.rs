@@ -1,12 +1,14 @@
 //! The engine (`src/`) does not depend on the stock systems (`systems/`): they are plugins
 //! on its public API, as a user's are, so that replacing one (a new wall treatment, a new
 //! shifting, a new probe) never needs an engine change. Two places compose them, and only
-//! these may name `systems::`: `Simulation::from_scene` (the stock plugins a scene switches
-//! on) and the validation suite (which reads the stock probes' readings).
+//! these may name the systems (`systems::`, `crate::systems`): `Simulation::from_scene` (the
+//! stock plugins a scene switches on) and the validation suite (which reads the stock
+//! probes' readings). `lib.rs` declares the module (`pub mod systems`), which neither
+//! pattern matches.
 
 use std::path::Path;
 
-const MAY_NAME_THE_SYSTEMS: [&str; 3] = ["lib.rs", "simulation.rs", "validation/"];
+const MAY_NAME_THE_SYSTEMS: [&str; 2] = ["simulation.rs", "validation/"];
 
 fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
     for entry in std::fs::read_dir(dir).unwrap() {
@@ -40,7 +42,7 @@ fn engine_modules_do_not_name_the_stock_systems() {
         }
         let text = std::fs::read_to_string(&file).unwrap();
         for (n, line) in text.lines().enumerate() {
-            if line.contains("systems::") {
+            if line.contains("systems::") || line.contains("crate::systems") {
                 offenders.push(format!("src/{relative}:{}: {}", n + 1, line.trim()));
             }
         }
