@@ -173,6 +173,14 @@ fn bad_overrides_exit_2() {
         &["bench", "scenes/case1.ron", "--scale", "1e4"],
         &["--scale 10000", "particles in the tank", "fluid.spacing"],
     );
+    assert_bad(
+        &["bench", "scenes/case1.ron", "--rounds", "0"],
+        &["--rounds 0", "at least 1"],
+    );
+    assert_bad(
+        &["bench", "scenes/case1.ron", "--threads", "1,0"],
+        &["--threads 0", "at least 1"],
+    );
     assert_bad(&["scenes/case1.ron", "--set", "nonsense"], &["PATH=VALUE"]);
     assert_bad(
         &["scenes/does_not_exist.ron"],
@@ -341,6 +349,69 @@ fn bench_prints_one_json_line_with_the_contract_fields() {
         v.get("profile_us_per_step").is_none(),
         "only with --profile"
     );
+}
+
+#[test]
+fn bench_alternates_thread_counts_over_rounds_and_reports_medians() {
+    let v = bench_json(&["--rounds", "3", "--threads", "2,1"]);
+    assert_eq!(v["rounds"], 3);
+    let counts = v["by_threads"].as_array().unwrap();
+    assert_eq!(counts.len(), 2, "{v}");
+    let rates = |k: usize| -> Vec<f64> {
+        assert_eq!(counts[k]["threads"], [2, 1][k], "{v}");
+        let rates: Vec<f64> = counts[k]["steps_per_s"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r.as_f64().unwrap())
+            .collect();
+        assert_eq!(rates.len(), 3, "{v}");
+        rates
+    };
+    let (two, one) = (rates(0), rates(1));
+    let middle = |values: &[f64]| {
+        let mut sorted = values.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        sorted[1]
+    };
+    // The headline is the largest count's median round, whatever order the counts came in.
+    assert_eq!(v["threads"], 2);
+    assert_eq!(v["steps_per_s"].as_f64().unwrap(), middle(&two), "{v}");
+    assert_eq!(
+        counts[0]["steps_per_s_median"].as_f64().unwrap(),
+        middle(&two)
+    );
+    assert_eq!(
+        counts[1]["steps_per_s_median"].as_f64().unwrap(),
+        middle(&one)
+    );
+    // The speed-up is taken round by round: the pairs run next to each other in time.
+    let speedup = &v["speedup"];
+    assert_eq!(
+        (&speedup["threads"], &speedup["over_threads"]),
+        (&2.into(), &1.into())
+    );
+    let ratios: Vec<f64> = two.iter().zip(&one).map(|(a, b)| a / b).collect();
+    let reported: Vec<f64> = speedup["rounds"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r.as_f64().unwrap())
+        .collect();
+    // To round-off: serde_json's default float parser may miss the printed value by an ulp.
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+    assert!(
+        reported.len() == 3 && reported.iter().zip(&ratios).all(|(a, b)| close(*a, *b)),
+        "{ratios:?} {v}"
+    );
+    assert!(
+        close(speedup["median"].as_f64().unwrap(), middle(&ratios)),
+        "{v}"
+    );
+    // One count and one round: the line as it always was, no medians to report.
+    let single = bench_json(&["--threads", "1"]);
+    assert_eq!(single["rounds"], 1);
+    assert!(single.get("by_threads").is_none() && single.get("speedup").is_none());
 }
 
 #[test]
