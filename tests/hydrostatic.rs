@@ -8,6 +8,10 @@ mod common;
 /// Runs the tank at rest for 2 s; returns (max spurious speed / √(gD) after 0.5 s, relative
 /// L2 pressure error of the interior, mean bottom-row pressure / ρ₀g(D − z)).
 fn hydrostatic(surface_pressure: &str) -> (f64, f64, f64) {
+    common::on_one_worker(|| hydrostatic_in_pool(surface_pressure))
+}
+
+fn hydrostatic_in_pool(surface_pressure: &str) -> (f64, f64, f64) {
     let setting = format!(
         "scheme.free_surface=Some((neighbour_threshold: 31, pressure: {surface_pressure}))"
     );

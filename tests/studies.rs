@@ -9,7 +9,7 @@ mod common;
 #[test]
 fn quick_speed_accuracy_study() {
     let dir = common::temp_dir("study-speed-accuracy");
-    let points = speed_accuracy::run(Level::Quick, &dir).expect("study");
+    let points = common::on_one_worker(|| speed_accuracy::run(Level::Quick, &dir)).expect("study");
     for f in [
         "speed_accuracy.csv",
         "speed_accuracy.png",
@@ -45,7 +45,7 @@ fn quick_speed_accuracy_study() {
 #[test]
 fn quick_stability_study() {
     let dir = common::temp_dir("study-stability");
-    let study = stability::run(Level::Quick, &dir).expect("study");
+    let study = common::on_one_worker(|| stability::run(Level::Quick, &dir)).expect("study");
     for f in [
         "stability.csv",
         "stability_traces.csv",

@@ -31,7 +31,8 @@ fn baseline() -> BTreeMap<String, BTreeMap<String, f64>> {
 fn check(name: &str) {
     let case = cases::select(&[name.to_string()]).unwrap()[0];
     let dir = common::temp_dir(&format!("validation-{name}"));
-    let result: CaseResult = validation::run_case(&case, Level::Quick, &dir);
+    let result: CaseResult =
+        common::on_one_worker(|| validation::run_case(&case, Level::Quick, &dir));
     for m in &result.metrics {
         eprintln!(
             "{name}: {} = {} ({})",

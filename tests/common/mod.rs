@@ -63,3 +63,17 @@ pub fn temp_dir(name: &str) -> PathBuf {
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
+
+/// Runs `f` inside a rayon pool of its own with one worker. For the long simulations: the
+/// test harness already runs two tests at once on a 2-core machine, and a simulation started
+/// outside any pool hands each of its parallel loops, some fifteen per step, to rayon's
+/// global pool from outside (a wake-up and a wait for each), where the two tests' loops then
+/// queue behind each other. The results do not depend on the thread count (the pair loops'
+/// fixed order, `NeighbourGrid::for_each_listed_pair`).
+pub fn on_one_worker<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a one-worker pool")
+        .install(f)
+}
