@@ -468,6 +468,9 @@ fn validate_and_study_reject_bad_arguments_and_list_the_cases() {
     assert_eq!(code, 2, "{stderr}");
     let (code, _, stderr) = common::slosh(&["validate", "--quick", "--threads", "0"]);
     assert_eq!(code, 2, "{stderr}");
+    let (code, _, stderr) = common::slosh(&["validate", "--quick", "--jobs", "0"]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("--jobs 0: must be at least 1"), "{stderr}");
     // Kept results that cannot be read stop the suite before it runs, and stay as they were.
     let dir = common::temp_dir("validate-bad-results");
     std::fs::write(dir.join("results.json"), "{ not json").unwrap();
@@ -518,5 +521,66 @@ fn validate_writes_the_report_and_a_plot_and_reruns_keep_other_rows() {
     assert!(
         report.contains("| hydrostatic | quick |")
             && report.contains("| dam_break_front | quick |")
+    );
+}
+
+#[test]
+fn validate_jobs_run_cases_side_by_side_to_the_same_numbers_longest_first() {
+    let run = |name: &str, extra: &[&str]| {
+        let dir = common::temp_dir(name);
+        let mut args = vec![
+            "validate",
+            "--quick",
+            "--only",
+            "dam_break_front",
+            "--only",
+            "dam_break_pressure",
+            "--out",
+            dir.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let (code, _, stderr) = common::slosh(&args);
+        assert!(code == 0 || code == 1, "{stderr}");
+        (dir, stderr)
+    };
+    let results = |dir: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.join("results.json")).unwrap()).unwrap()
+    };
+    let (one_by_one, _) = run("validate-jobs-1", &[]);
+    let (side_by_side, _) = run("validate-jobs-2", &["--jobs", "2", "--threads", "2"]);
+    let (a, b) = (results(&one_by_one), results(&side_by_side));
+    for case in ["dam_break_front", "dam_break_pressure"] {
+        assert_eq!(a[case]["metrics"], b[case]["metrics"], "{case}");
+        assert_eq!(
+            b[case]["threads"], 1,
+            "{case}: two jobs share the two threads"
+        );
+    }
+    // With results kept in the folder, the case that took longest starts first, whatever
+    // the order asked for (the front first here).
+    let mut kept = b.clone();
+    kept["dam_break_pressure"]["wall_s"] = 1e6.into();
+    std::fs::write(
+        side_by_side.join("results.json"),
+        serde_json::to_string(&kept).unwrap(),
+    )
+    .unwrap();
+    let dir = side_by_side.to_str().unwrap();
+    let (code, _, stderr) = common::slosh(&[
+        "validate",
+        "--quick",
+        "--only",
+        "dam_break_front",
+        "--only",
+        "dam_break_pressure",
+        "--out",
+        dir,
+        "--jobs",
+        "2",
+    ]);
+    assert!(code == 0 || code == 1, "{stderr}");
+    assert!(
+        stderr.contains("[1/2] dam_break_pressure ..."),
+        "the longest case did not start first: {stderr}"
     );
 }

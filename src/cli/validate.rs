@@ -1,10 +1,18 @@
-//! `slosh-ecs validate [--quick] [--only NAME]... [--out DIR] [--threads N]`: runs the
-//! validation cases, writes `DIR/validation.md`, `DIR/results.json` and one PNG per case,
-//! and exits 1 if a metric misses its tolerance (2 on bad arguments).
+//! `slosh-ecs validate [--quick] [--only NAME]... [--out DIR] [--threads N] [--jobs J]`: runs
+//! the validation cases, writes `DIR/validation.md`, `DIR/results.json` and one PNG per
+//! case, and exits 1 if a metric misses its tolerance (2 on bad arguments).
+//!
+//! With `--jobs J` the cases run J at a time, each on its share of the threads: the results
+//! do not depend on the thread count (the pair loops' fixed order), and on two cores two
+//! cases on one worker each finish the quick suite sooner than one case at a time on both
+//! (a case's own two-thread speed-up is about 1.6, docs/performance.md). The cases then
+//! start longest first, by the time each took when it last ran into the same folder.
 
 use crate::validation::{self, cases, report};
 use clap::Args;
 use std::path::PathBuf;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Arguments of `validate`.
 #[derive(Args, Debug, Clone)]
@@ -22,6 +30,9 @@ pub struct ValidateArgs {
     /// Worker threads [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Cases run at once, each on `threads / jobs` workers (at least one).
+    #[arg(long, default_value_t = 1)]
+    pub jobs: usize,
     /// List the cases and exit.
     #[arg(long)]
     pub list: bool,
@@ -50,41 +61,83 @@ pub fn validate(args: &ValidateArgs) -> i32 {
         }
     };
     // The kept results must be readable before an hour of runs, not after.
-    if let Err(e) = report::load_results(&args.out) {
-        eprintln!("error: {e}");
-        return 2;
-    }
-    let order: Vec<&str> = cases::all().iter().map(|c| c.name).collect();
-    let mut missed = 0;
-    for (k, case) in selected.iter().enumerate() {
-        eprintln!("[{}/{}] {} ...", k + 1, selected.len(), case.name);
-        let result = pool.install(|| validation::run_case(case, level, &args.out));
-        for m in &result.metrics {
-            eprintln!(
-                "    {}: {} {} (tolerance {}) {}",
-                m.name,
-                validation::number(m.value),
-                m.unit,
-                m.tolerance.describe(),
-                if m.passed() { "pass" } else { "MISS" }
-            );
-        }
-        if let Some(f) = &result.failure {
-            eprintln!("    the run failed: {f}");
-        }
-        eprintln!(
-            "    {} in {:.1} s",
-            if result.passed() { "pass" } else { "MISS" },
-            result.wall_s
-        );
-        if !result.passed() {
-            missed += 1;
-        }
-        // The report is rewritten after every case: an interrupted suite keeps what it did.
-        if let Err(e) = report::update(&args.out, &[result], &order) {
-            eprintln!("error: writing the report: {e}");
+    let kept = match report::load_results(&args.out) {
+        Ok(kept) => kept,
+        Err(e) => {
+            eprintln!("error: {e}");
             return 2;
         }
+    };
+    if args.jobs == 0 {
+        eprintln!("error: --jobs 0: must be at least 1");
+        return 2;
+    }
+    let jobs = args.jobs.min(selected.len()).max(1);
+    let mut selected = selected;
+    if jobs > 1 {
+        // Longest first, by the CPU time each case took when it last ran at this level
+        // (cases without one first, in the suite's order): a long case started last would
+        // run alone at the end on its share of the threads.
+        let cost = |case: &validation::Case| {
+            kept.get(case.name)
+                .filter(|r| r.level == level)
+                .map_or(f64::INFINITY, |r| r.wall_s * r.threads as f64)
+        };
+        selected.sort_by(|a, b| cost(b).total_cmp(&cost(a)));
+    }
+    let workers = (pool.current_num_threads() / jobs).max(1);
+    let pools = if jobs == 1 {
+        vec![pool]
+    } else {
+        match (0..jobs)
+            .map(|_| super::thread_pool(Some(workers)))
+            .collect::<Result<Vec<_>, _>>()
+        {
+            Ok(p) => p,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return 2;
+            }
+        }
+    };
+    let order: Vec<&str> = cases::all().iter().map(|c| c.name).collect();
+    let next = AtomicUsize::new(0);
+    // Cases finished, cases missed, and the first error writing the report.
+    let progress = Mutex::new((0, 0, None::<String>));
+    std::thread::scope(|scope| {
+        for pool in &pools {
+            scope.spawn(|| {
+                loop {
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(case) = selected.get(k) else { break };
+                    if progress.lock().expect("progress").2.is_some() {
+                        break;
+                    }
+                    eprintln!("[{}/{}] {} ...", k + 1, selected.len(), case.name);
+                    let result = pool.install(|| validation::run_case(case, level, &args.out));
+                    let mut done = progress.lock().expect("progress");
+                    done.0 += 1;
+                    if jobs > 1 {
+                        // Another case may have started since this one did.
+                        eprintln!("  {} ({} of {} done):", case.name, done.0, selected.len());
+                    }
+                    print_result(&result);
+                    if !result.passed() {
+                        done.1 += 1;
+                    }
+                    // The report is rewritten after every case: an interrupted suite keeps
+                    // what it did.
+                    if let Err(e) = report::update(&args.out, &[result], &order) {
+                        done.2.get_or_insert(format!("writing the report: {e}"));
+                    }
+                }
+            });
+        }
+    });
+    let (_, missed, error) = progress.into_inner().expect("progress");
+    if let Some(e) = error {
+        eprintln!("error: {e}");
+        return 2;
     }
     println!(
         "{} of {} cases pass; report: {}",
@@ -93,4 +146,26 @@ pub fn validate(args: &ValidateArgs) -> i32 {
         args.out.join(report::REPORT_FILE).display()
     );
     i32::from(missed > 0)
+}
+
+/// A finished case's metrics, failure and verdict, on stderr.
+fn print_result(result: &validation::CaseResult) {
+    for m in &result.metrics {
+        eprintln!(
+            "    {}: {} {} (tolerance {}) {}",
+            m.name,
+            validation::number(m.value),
+            m.unit,
+            m.tolerance.describe(),
+            if m.passed() { "pass" } else { "MISS" }
+        );
+    }
+    if let Some(f) = &result.failure {
+        eprintln!("    the run failed: {f}");
+    }
+    eprintln!(
+        "    {} in {:.1} s",
+        if result.passed() { "pass" } else { "MISS" },
+        result.wall_s
+    );
 }
