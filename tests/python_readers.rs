@@ -86,3 +86,45 @@ fn python_readers_decode_every_message() {
         ["x", "y", "vx", "vy", "pressure", "density", "phase"]
     );
 }
+
+/// A file another tool wrote with lz4 chunks (the official Python writer here): this build
+/// reads zstd and uncompressed chunks only, and says so in one line, exit code 2, instead of
+/// calling the file damaged.
+#[test]
+fn lz4_chunks_from_another_writer_are_refused_in_one_line() {
+    let dir = common::temp_dir("python_lz4");
+    let file = dir.join("lz4.mcap");
+    let script = r#"
+import json, sys
+from mcap.writer import Writer, CompressionType
+with open(sys.argv[1], "wb") as f:
+    w = Writer(f, compression=CompressionType.LZ4)
+    w.start()
+    schema = w.register_schema(name="stats", encoding="jsonschema", data=b'{"type":"object"}')
+    channel = w.register_channel(topic="/stats", message_encoding="json", schema_id=schema)
+    for i in range(10):
+        data = json.dumps({"time": i * 0.1}).encode()
+        w.add_message(channel_id=channel, log_time=i * 10**8, data=data, publish_time=i * 10**8)
+    w.finish()
+"#;
+    let ok = Command::new(python_env())
+        .args(["-c", script, file.to_str().unwrap()])
+        .status()
+        .is_ok_and(|s| s.success());
+    assert!(ok, "the Python writer failed");
+    let path = file.to_str().unwrap();
+    for args in [
+        vec!["inspect", path],
+        vec!["export", path, "--topic", "/stats", "--csv"],
+    ] {
+        let (code, stdout, stderr) = common::slosh(&args);
+        assert_eq!(code, 2, "{args:?}: {stdout}{stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
+        assert!(
+            stderr.contains("lz4.mcap")
+                && stderr.contains("compressed with `lz4`")
+                && stderr.contains("zstd"),
+            "{args:?}: {stderr}"
+        );
+    }
+}

@@ -30,6 +30,10 @@ pub fn export(path: &Path, topic: &str, output: Option<&Path>) -> i32 {
         let m = match message {
             Ok(m) => m,
             Err(e) => {
+                if let Some(why) = super::unsupported_compression(path, &e) {
+                    eprintln!("error: {why}");
+                    return 2;
+                }
                 damage = Some(e);
                 break;
             }

@@ -40,6 +40,10 @@ pub fn inspect(path: &Path) -> i32 {
                 entry.3 = entry.3.max(m.log_time);
             }
             Err(e) => {
+                if let Some(why) = super::unsupported_compression(path, &e) {
+                    eprintln!("error: {why}");
+                    return 2;
+                }
                 damaged = Some(e.to_string());
                 break;
             }

@@ -90,6 +90,20 @@ fn batch_setup(
     Ok((pool, level))
 }
 
+/// Why this build cannot read an MCAP file's records, where the cause is the build and not
+/// damage to the file: chunks in a compression the `mcap` crate was built without (lz4:
+/// this engine writes zstd, Cargo.toml). `None` for any other error.
+fn unsupported_compression(path: &std::path::Path, e: &mcap::McapError) -> Option<String> {
+    match e {
+        mcap::McapError::UnsupportedCompression(format) => Some(format!(
+            "{}: its chunks are compressed with `{format}`; slosh-ecs reads zstd-compressed and \
+             uncompressed MCAP files, as it writes: recompress this one with zstd to read it here",
+            path.display()
+        )),
+        _ => None,
+    }
+}
+
 /// The checkpoint `--resume` names, read for the scene `scene_text` (none without
 /// `--resume`). An error is the one-line message for exit code 2.
 fn read_resume<'a>(
