@@ -526,8 +526,8 @@ fn validate_writes_the_report_and_a_plot_and_reruns_keep_other_rows() {
 
 #[test]
 fn validate_jobs_run_cases_side_by_side_to_the_same_numbers_longest_first() {
-    let run = |name: &str, extra: &[&str]| {
-        let dir = common::temp_dir(name);
+    // The two dam-break cases, front first, into `dir`: stderr.
+    let run = |dir: &std::path::Path, extra: &[&str]| {
         let mut args = vec![
             "validate",
             "--quick",
@@ -541,13 +541,15 @@ fn validate_jobs_run_cases_side_by_side_to_the_same_numbers_longest_first() {
         args.extend_from_slice(extra);
         let (code, _, stderr) = common::slosh(&args);
         assert!(code == 0 || code == 1, "{stderr}");
-        (dir, stderr)
+        stderr
     };
     let results = |dir: &std::path::Path| -> serde_json::Value {
         serde_json::from_str(&std::fs::read_to_string(dir.join("results.json")).unwrap()).unwrap()
     };
-    let (one_by_one, _) = run("validate-jobs-1", &[]);
-    let (side_by_side, _) = run("validate-jobs-2", &["--jobs", "2", "--threads", "2"]);
+    let one_by_one = common::temp_dir("validate-jobs-1");
+    let side_by_side = common::temp_dir("validate-jobs-2");
+    run(&one_by_one, &[]);
+    run(&side_by_side, &["--jobs", "2", "--threads", "2"]);
     let (a, b) = (results(&one_by_one), results(&side_by_side));
     for case in ["dam_break_front", "dam_break_pressure"] {
         assert_eq!(a[case]["metrics"], b[case]["metrics"], "{case}");
@@ -557,7 +559,7 @@ fn validate_jobs_run_cases_side_by_side_to_the_same_numbers_longest_first() {
         );
     }
     // With results kept in the folder, the case that took longest starts first, whatever
-    // the order asked for (the front first here).
+    // the order asked for (the front first).
     let mut kept = b.clone();
     kept["dam_break_pressure"]["wall_s"] = 1e6.into();
     std::fs::write(
@@ -565,20 +567,7 @@ fn validate_jobs_run_cases_side_by_side_to_the_same_numbers_longest_first() {
         serde_json::to_string(&kept).unwrap(),
     )
     .unwrap();
-    let dir = side_by_side.to_str().unwrap();
-    let (code, _, stderr) = common::slosh(&[
-        "validate",
-        "--quick",
-        "--only",
-        "dam_break_front",
-        "--only",
-        "dam_break_pressure",
-        "--out",
-        dir,
-        "--jobs",
-        "2",
-    ]);
-    assert!(code == 0 || code == 1, "{stderr}");
+    let stderr = run(&side_by_side, &["--jobs", "2"]);
     assert!(
         stderr.contains("[1/2] dam_break_pressure ..."),
         "the longest case did not start first: {stderr}"
