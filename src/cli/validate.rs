@@ -76,7 +76,7 @@ pub fn validate(args: &ValidateArgs) -> i32 {
     let mut selected = selected;
     if jobs > 1 {
         // Longest first, by the CPU time each case took when it last ran at this level
-        // (cases without one first, in the suite's order): a long case started last would
+        // (cases without one first, in the order selected): a long case started last would
         // run alone at the end on its share of the threads.
         let cost = |case: &validation::Case| {
             kept.get(case.name)
