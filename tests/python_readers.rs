@@ -4,10 +4,18 @@
 
 use std::path::PathBuf;
 use std::process::Command;
+use std::sync::OnceLock;
 
 mod common;
 
+/// The virtual environment's Python, set up once per test process: the tests here run at
+/// once, and two `pip install`s into one fresh environment collide.
 fn python_env() -> PathBuf {
+    static PYTHON: OnceLock<PathBuf> = OnceLock::new();
+    PYTHON.get_or_init(install_readers).clone()
+}
+
+fn install_readers() -> PathBuf {
     let venv = common::root().join("target").join("python-readers");
     let python = venv.join("bin").join("python");
     if !python.exists() {
