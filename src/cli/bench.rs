@@ -212,8 +212,6 @@ fn time_round(
         "neighbour_rebuilds": rebuilds,
         "steps_per_neighbour_rebuild": (rebuilds > 0).then(|| steps / rebuilds as f64),
         "threads": threads,
-        "peak_rss_bytes": peak_rss_bytes(),
-        "bytes_per_particle": peak_rss_bytes() as f64 / particles,
     });
     if let Some(profile) = sim.world.get_resource::<SetProfile>() {
         json["profile_us_per_step"] = profile.per_step_micros(args.steps);
@@ -257,7 +255,7 @@ fn summary(args: &BenchArgs, rounds: Vec<Round>) -> serde_json::Value {
         .expect("the median is one of the rounds")
         .json
         .clone();
-    // The process's peak over every round, not the median round's reading.
+    // The process's peak, over every round.
     json["peak_rss_bytes"] = peak_rss_bytes().into();
     json["bytes_per_particle"] =
         (peak_rss_bytes() as f64 / json["particles"].as_f64().unwrap_or(1.0)).into();
