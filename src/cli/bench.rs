@@ -236,16 +236,9 @@ fn median(values: &[f64]) -> f64 {
 fn summary(args: &BenchArgs, rounds: Vec<Round>) -> serde_json::Value {
     let per_round = rounds.len() / args.rounds;
     let of_count = |k: usize| -> Vec<&Round> { rounds.iter().skip(k).step_by(per_round).collect() };
-    let by_threads = |pick: fn(usize, usize) -> bool| {
-        (1..per_round).fold(0, |best, k| {
-            if pick(rounds[k].threads, rounds[best].threads) {
-                k
-            } else {
-                best
-            }
-        })
-    };
-    let (largest, smallest) = (by_threads(|a, b| a > b), by_threads(|a, b| a < b));
+    let threads = |&k: &usize| rounds[k].threads;
+    let largest = (0..per_round).max_by_key(threads).expect("a thread count");
+    let smallest = (0..per_round).min_by_key(threads).expect("a thread count");
     let headline = of_count(largest);
     let rates: Vec<f64> = headline.iter().map(|r| r.steps_per_s).collect();
     let middle = median(&rates);
