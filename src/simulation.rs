@@ -9,7 +9,8 @@ use crate::math::Real;
 use crate::neighbours::NeighbourGrid;
 use crate::output::ProbeTopics;
 use crate::particles::{
-    FluidLattice, GhostParticles, ParticleShifts, ParticleStore, clear_shifts, spawn_fluid, sync,
+    FluidLattice, GhostParticles, ParticleShifts, ParticleStore, SlotScratch, clear_shifts,
+    spawn_fluid, sync,
 };
 use crate::scene::Scene;
 use crate::schedule::{
@@ -75,6 +76,7 @@ impl Simulation {
         world.insert_resource(RunStatus::default());
         world.insert_resource(WallContacts::default());
         world.insert_resource(ParticleShifts::default());
+        world.insert_resource(SlotScratch::default());
         world.insert_resource(ProbeTopics::default());
         // Resources are entities in bevy_ecs, each in a sparse set indexed by entity: one
         // spawned after the particles would cost 4 bytes per particle. Indices taken here

@@ -27,7 +27,7 @@
 
 use crate::clock::SimClock;
 use crate::neighbours::NeighbourGrid;
-use crate::particles::{GhostParticles, ParticleShifts, ParticleStore, Phase};
+use crate::particles::{GhostParticles, ParticleShifts, ParticleStore, Phase, SlotScratch};
 use crate::prelude::*;
 use crate::scene::{ApdVelocity, ShiftingPass};
 use crate::systems::free_surface::{
@@ -47,7 +47,7 @@ pub struct ApdPlugin {
     pub pass: ShiftingPass,
 }
 
-/// Parameters and scratch.
+/// Parameters, and each slot's shift factors from the last [`apd_sums`].
 #[derive(Resource, Debug)]
 pub struct Apd {
     /// Local or global velocity scale.
@@ -56,18 +56,57 @@ pub struct Apd {
     pub beta: Real,
     /// Largest displacement per step \[m\]; 0 for no cap.
     pub max_shift: Real,
-    sums: Vec<ApdSum>,
+    factors: Vec<ShiftFactors>,
 }
 
 /// One particle's sums over its neighbours: Σⱼ rᵢⱼ/rᵢⱼ³, Σⱼ (uᵢ − uⱼ)Wᵢⱼ, Σⱼ rᵢⱼ, Σⱼ Wᵢⱼ and
 /// Nᵢ (the W sums for the local coefficient only); a single pair's terms in the same form.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct ApdSum {
+/// Nᵢ is a `Real` (exact for any neighbour count) so that the sums are plain words in the passes'
+/// shared scratch.
+#[derive(Clone, Copy, Debug, Default, bytemuck::Zeroable, bytemuck::Pod)]
+#[repr(C)]
+struct ApdSum {
     push: Vec2,
     du: Vec2,
     dist: Real,
     w: Real,
-    count: u32,
+    count: Real,
+}
+
+/// What the shift of Eq. 10 needs from a particle's sums, kept from [`apd_sums`] to
+/// [`apd_shift`] (the sums themselves live in the shared scratch, which VXSPH may use in
+/// between): Σⱼ rᵢⱼ/rᵢⱼ³, and r₀ᵢ² times the local u_c of Eq. 11 (r₀ᵢ² alone with the global
+/// velocity scale, which is known only after VXSPH). Both zero for a particle without
+/// neighbours.
+#[derive(Clone, Copy, Debug, Default)]
+struct ShiftFactors {
+    push: Vec2,
+    weight: Real,
+}
+
+impl ShiftFactors {
+    #[inline]
+    fn of(s: &ApdSum, local: bool) -> Self {
+        if s.count == 0.0 {
+            return Self::default();
+        }
+        let r0 = s.dist / s.count;
+        let r0_squared = r0 * r0;
+        let weight = if local {
+            let u_c = if s.w > 0.0 {
+                (s.du / s.w).length()
+            } else {
+                0.0
+            };
+            r0_squared * u_c
+        } else {
+            r0_squared
+        };
+        Self {
+            push: s.push,
+            weight,
+        }
+    }
 }
 
 impl ApdSum {
@@ -86,7 +125,7 @@ impl ApdSum {
             du: (v_i - v_j) * w,
             dist: r,
             w,
-            count: 1,
+            count: 1.0,
         }
     }
 
@@ -116,7 +155,7 @@ impl Plugin for ApdPlugin {
             velocity: self.velocity,
             beta: self.beta,
             max_shift: self.max_shift,
-            sums: Vec::new(),
+            factors: Vec::new(),
         });
         // A shift is a jump beyond the motion with the velocity: the kept neighbour lists
         // must allow for the largest (uncapped: any, so rebuild every step).
@@ -149,8 +188,9 @@ impl Plugin for ApdPlugin {
 }
 
 /// The pair sums of Eqs. 10 and 11 from the current positions and velocities (before the
-/// shift). Taken in the free-surface count's pass (`pass: WithFreeSurface`), they also give
-/// the neighbour count, which is their `count`: the same pairs inside the support.
+/// shift), kept as each slot's shift factors. Taken in the free-surface count's pass
+/// (`pass: WithFreeSurface`), they also give the neighbour count, which is their `count`:
+/// the same pairs inside the support.
 pub fn apd_sums(
     mut store: ResMut<ParticleStore>,
     ghosts: Res<GhostParticles>,
@@ -158,12 +198,12 @@ pub fn apd_sums(
     fluid: Res<crate::fluid::Fluid>,
     count_provided: Option<Res<NeighbourCountProvided>>,
     mut params: ResMut<Apd>,
+    mut scratch: ResMut<SlotScratch>,
 ) {
     let kernel = fluid.kernel;
     let local = params.velocity == ApdVelocity::Local;
-    let sums = &mut params.sums;
-    sums.clear();
-    sums.resize(store.len(), ApdSum::default());
+    let sums = scratch.slice::<ApdSum>(store.len());
+    sums.fill(ApdSum::default());
     let view = store.fields().trimmed();
     let ghost_view = ghosts.fields().trimmed();
     // Every sum of Eq. 10 and Eq. 11 is symmetric (Σr, N, ΣW) or antisymmetric (Σrᵢⱼ/r³,
@@ -188,13 +228,20 @@ pub fn apd_sums(
             s_i.add(&t);
         },
     );
+    let factors = &mut params.factors;
+    factors.resize(store.len(), ShiftFactors::default());
+    factors
+        .par_iter_mut()
+        .zip(sums.par_iter())
+        .with_min_len(512)
+        .for_each(|(f, s)| *f = ShiftFactors::of(s, local));
     if count_provided.is_some() {
         store
             .neighbour_count
             .par_iter_mut()
             .zip(sums.par_iter())
             .with_min_len(512)
-            .for_each(|(n, s)| *n = s.count);
+            .for_each(|(n, s)| *n = s.count as u32);
     }
 }
 
@@ -207,38 +254,29 @@ pub fn apd_shift(
     mut shifts: ResMut<ParticleShifts>,
 ) {
     let scale = params.beta * clock.dt as Real;
-    let u_max = match params.velocity {
+    // The factors hold r₀ᵢ² u_c with the local scale; the global one multiplies them here.
+    let u_scale = match params.velocity {
         ApdVelocity::Global => store
             .vel
             .par_iter()
             .map(|v| v.length())
             .reduce(|| 0.0, Real::max),
-        ApdVelocity::Local => 0.0,
+        ApdVelocity::Local => 1.0,
     };
-    let local = params.velocity == ApdVelocity::Local;
     let cap = params.max_shift;
     shifts.by_slot.resize(store.len(), Vec2::ZERO);
     let ParticleStore { pos, phase, .. } = &mut *store;
     pos.par_iter_mut()
         .zip(shifts.by_slot.par_iter_mut())
-        .zip(params.sums.par_iter())
+        .zip(params.factors.par_iter())
         .enumerate()
         .with_min_len(512)
-        .for_each(|(i, ((p, moved), s))| {
-            if phase[i] != Phase::Interior || s.count == 0 {
+        .for_each(|(i, ((p, moved), f))| {
+            if phase[i] != Phase::Interior || f.weight == 0.0 {
                 return;
             }
-            let r0 = s.dist / s.count as Real;
-            let u_c = if local {
-                if s.w > 0.0 {
-                    (s.du / s.w).length()
-                } else {
-                    0.0
-                }
-            } else {
-                u_max
-            };
-            let shift = s.push * (r0 * r0 * u_c * scale);
+            // δrᵢ = Σⱼ rᵢⱼ/rᵢⱼ³ · r₀ᵢ² u_c β Δt (Eq. 10); a zero weight moves nothing.
+            let shift = f.push * (f.weight * u_scale * scale);
             let length = shift.length();
             let shift = if cap > 0.0 && length > cap {
                 shift * (cap / length)

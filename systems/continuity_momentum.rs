@@ -11,7 +11,7 @@
 
 use crate::fluid::Fluid;
 use crate::neighbours::NeighbourGrid;
-use crate::particles::{GhostParticles, ParticleStore};
+use crate::particles::{GhostParticles, ParticleStore, SlotScratch};
 use crate::prelude::*;
 use crate::scene::ArtificialViscosity;
 use rayon::prelude::*;
@@ -41,26 +41,17 @@ impl Plugin for ContinuityMomentumPlugin {
             alpha: v.alpha as Real,
             theta: v.theta as Real,
         });
-        sim.insert_resource(RateSums::default());
         sim.add_systems(Evaluation, continuity_momentum.in_set(EvalSet::Rates));
     }
 }
 
 /// One particle's sums over its pairs: the momentum terms, and the continuity terms before
 /// the factor ρᵢ.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct RateSum {
+#[derive(Clone, Copy, Debug, Default, bytemuck::Zeroable, bytemuck::Pod)]
+#[repr(C)]
+struct RateSum {
     acc: Vec2,
     div: Real,
-}
-
-/// Per-slot scratch of [`continuity_momentum`] (kept between evaluations: no allocation):
-/// the sums, and the packed sides of the fluid particles and of the ghosts.
-#[derive(Resource, Debug, Default)]
-pub struct RateSums {
-    sums: Vec<RateSum>,
-    fluid: Vec<Side>,
-    ghosts: Vec<Side>,
 }
 
 /// What one pair contributes, for both of its particles: ∇ᵢWᵢⱼ, the momentum factor
@@ -77,7 +68,8 @@ struct PairTerm {
 /// its pressure term pᵢ/ρᵢ² and volume mᵢ/ρᵢ (two divisions per particle instead of per
 /// pair): a neighbour's fields are then one array entry, one bounds check
 /// (docs/performance.md, "Pair bodies by value").
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Zeroable, bytemuck::Pod)]
+#[repr(C)]
 struct Side {
     vel: Vec2,
     rho: Real,
@@ -101,10 +93,10 @@ impl Side {
         }
     }
 
-    /// Packs every particle of `view` into `out` (its length, no allocation once grown).
-    fn pack(view: &crate::particles::FieldView<'_>, out: &mut Vec<Self>) {
+    /// Packs every particle of `view` into `out`, one entry per particle.
+    fn pack(view: &crate::particles::FieldView<'_>, out: &mut [Self]) {
         let view = view.trimmed();
-        out.resize(view.pos.len(), Self::default());
+        assert_eq!(out.len(), view.pos.len());
         out.par_iter_mut()
             .enumerate()
             .with_min_len(512)
@@ -153,7 +145,7 @@ pub fn continuity_momentum(
     grid: Res<NeighbourGrid>,
     fluid: Res<Fluid>,
     viscosity: Res<Viscosity>,
-    mut sums: ResMut<RateSums>,
+    mut scratch: ResMut<SlotScratch>,
 ) {
     let kernel = fluid.kernel;
     let k = Constants {
@@ -162,13 +154,13 @@ pub fn continuity_momentum(
         theta_h2: viscosity.theta * kernel.h() * kernel.h(),
         alpha: viscosity.alpha,
     };
-    let scratch = &mut *sums;
-    Side::pack(&store.fields(), &mut scratch.fluid);
-    Side::pack(&ghosts.fields(), &mut scratch.ghosts);
-    let sums = &mut scratch.sums;
-    sums.clear();
-    sums.resize(store.len(), RateSum::default());
-    let (fluid_sides, ghost_sides) = (&scratch.fluid[..], &scratch.ghosts[..]);
+    // The sums and both sets of packed sides, from the passes' shared scratch.
+    let (sums, fluid_sides, ghost_sides) =
+        scratch.parts::<(RateSum, Side, Side)>((store.len(), store.len(), ghosts.len()));
+    Side::pack(&store.fields(), fluid_sides);
+    Side::pack(&ghosts.fields(), ghost_sides);
+    sums.fill(RateSum::default());
+    let (fluid_sides, ghost_sides) = (&*fluid_sides, &*ghost_sides);
     grid.for_each_pair(
         &store.pos,
         &ghosts.pos,

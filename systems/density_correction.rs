@@ -13,7 +13,7 @@
 use crate::clock::SimClock;
 use crate::fluid::Fluid;
 use crate::neighbours::NeighbourGrid;
-use crate::particles::{GhostParticles, ParticleStore};
+use crate::particles::{GhostParticles, ParticleStore, SlotScratch};
 use crate::prelude::*;
 use rayon::prelude::*;
 
@@ -23,20 +23,16 @@ pub struct ShepardFilterPlugin {
     pub every: u32,
 }
 
-/// Filter period and scratch.
+/// Filter period.
 #[derive(Resource, Debug)]
 pub struct ShepardFilter {
     /// Steps between two filters.
     pub every: u32,
-    filtered: Vec<Real>,
 }
 
 impl Plugin for ShepardFilterPlugin {
     fn build(&self, sim: &mut Simulation) {
-        sim.insert_resource(ShepardFilter {
-            every: self.every,
-            filtered: Vec::new(),
-        });
+        sim.insert_resource(ShepardFilter { every: self.every });
         sim.add_systems(Step, shepard_filter.in_set(StepSet::DensityCorrection));
     }
 }
@@ -48,19 +44,18 @@ pub fn shepard_filter(
     grid: Res<NeighbourGrid>,
     fluid: Res<Fluid>,
     clock: Res<SimClock>,
-    mut filter: ResMut<ShepardFilter>,
+    filter: Res<ShepardFilter>,
+    mut scratch: ResMut<SlotScratch>,
 ) {
     if !(clock.step + 1).is_multiple_of(u64::from(filter.every)) {
         return;
     }
     let kernel = fluid.kernel;
     let w0 = kernel.value(0.0);
-    let filter = &mut *filter;
-    filter.filtered.resize(store.len(), 0.0);
+    let filtered = scratch.slice::<Real>(store.len());
     let view = store.fields();
     let ghost_view = ghosts.fields();
-    filter
-        .filtered
+    filtered
         .par_iter_mut()
         .enumerate()
         .with_min_len(64)
@@ -74,6 +69,6 @@ pub fn shepard_filter(
             });
             *out = num / den;
         });
-    store.rho.copy_from_slice(&filter.filtered);
+    store.rho.copy_from_slice(filtered);
     ghosts.copy_density_from(&store);
 }

@@ -11,7 +11,9 @@
 
 use crate::neighbours::NeighbourGrid;
 use crate::particles::GhostParticles;
-use crate::particles::{Density, Mass, ParticleId, ParticleStore, Phase, Position, Velocity};
+use crate::particles::{
+    Density, Mass, ParticleId, ParticleStore, Phase, Position, SlotScratch, Velocity,
+};
 use crate::prelude::*;
 
 /// Gathers the particles into the store at the start of every step, and re-sorts them into
@@ -28,14 +30,6 @@ impl Plugin for NeighbourGridPlugin {
             ),
         );
     }
-}
-
-/// Scratch of the sort, kept between steps.
-#[derive(Default)]
-pub struct SortScratch {
-    cell_of_id: Vec<u32>,
-    slot_of_id: Vec<u32>,
-    cursor: Vec<u32>,
 }
 
 /// The components the gather reads.
@@ -58,10 +52,9 @@ pub fn sort_into_cells(
     mut grid: ResMut<NeighbourGrid>,
     mut store: ResMut<ParticleStore>,
     particles: Query<Gathered>,
-    mut scratch: Local<SortScratch>,
+    mut scratch: ResMut<SlotScratch>,
 ) {
     let store = &mut *store;
-    let scratch = &mut *scratch;
     grid.rebuilt = false;
     let binned = &grid.binned_pos;
     let kept = binned.len() == store.len() && grid.gathered_pos.len() == store.len();
@@ -79,36 +72,31 @@ pub fn sort_into_cells(
         grid.fit_skin(last_move.sqrt() as Real);
     }
     if grid.needs_rebuild(farthest.sqrt() as Real, last_move.sqrt() as Real) {
-        rebuild(&mut grid, store, &particles, scratch);
+        rebuild(&mut grid, store, &particles, &mut scratch);
     }
     grid.gathered_pos.clear();
     grid.gathered_pos.extend_from_slice(&store.pos);
 }
 
-/// Re-sorts the particles by cell: new slots by a stable counting sort, the components
-/// copied straight into them; marks the grid rebuilt.
+/// Re-sorts the particles by cell: new slots by a stable counting sort (its keys and
+/// cursors in the passes' shared scratch), the components copied straight into them; marks
+/// the grid rebuilt.
 fn rebuild(
     grid: &mut NeighbourGrid,
     store: &mut ParticleStore,
     particles: &Query<Gathered>,
-    scratch: &mut SortScratch,
+    scratch: &mut SlotScratch,
 ) {
     let n = store.len();
-    scratch.cell_of_id.resize(n, 0);
-    scratch.slot_of_id.resize(n, 0);
-    scratch.cursor.resize(grid.cell_count(), 0);
+    let (cell_of_id, slot_of_id, cursor) =
+        scratch.parts::<(u32, u32, u32)>((n, n, grid.cell_count()));
     for (id, pos, ..) in particles {
-        scratch.cell_of_id[id.0 as usize] = grid.cell_of(pos.0) as u32;
+        cell_of_id[id.0 as usize] = grid.cell_of(pos.0) as u32;
     }
-    NeighbourGrid::counting_sort(
-        &scratch.cell_of_id,
-        &mut grid.fluid_start,
-        &mut scratch.cursor,
-        &mut scratch.slot_of_id,
-    );
+    NeighbourGrid::counting_sort(cell_of_id, &mut grid.fluid_start, cursor, slot_of_id);
     for row in particles {
         let id = row.0.0 as usize;
-        let k = scratch.slot_of_id[id] as usize;
+        let k = slot_of_id[id] as usize;
         store.id[k] = id as u32;
         store.slot_of_id[id] = k as u32;
         write_slot(store, k, row);

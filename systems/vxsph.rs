@@ -11,7 +11,7 @@
 //! APD, which needs a full neighbourhood, cannot act.
 
 use crate::neighbours::NeighbourGrid;
-use crate::particles::{GhostParticles, ParticleStore, Phase};
+use crate::particles::{GhostParticles, ParticleStore, Phase, SlotScratch};
 use crate::prelude::*;
 use rayon::prelude::*;
 
@@ -21,58 +21,47 @@ pub struct VxsphPlugin {
     pub epsilon: Real,
 }
 
-/// ε and scratch.
+/// ε.
 #[derive(Resource, Debug)]
 pub struct Vxsph {
     /// ε.
     pub epsilon: Real,
-    /// The store slots of this step's free-surface particles.
-    layer: Vec<u32>,
-    /// Their smoothed velocities, in the order of `layer`.
-    smoothed: Vec<Vec2>,
 }
 
 impl Plugin for VxsphPlugin {
     fn build(&self, sim: &mut Simulation) {
         sim.insert_resource(Vxsph {
             epsilon: self.epsilon,
-            layer: Vec::new(),
-            smoothed: Vec::new(),
         });
         sim.add_systems(Step, vxsph.in_set(StepSet::VelocitySmoothing));
     }
 }
 
 /// Smooths the velocity of the free-surface particles (all from the old velocities). Only
-/// the layer's slots are visited and kept: its scratch grows with the surface, not with the
-/// fluid.
+/// the layer's slots are visited: its slots and their smoothed velocities, from the passes'
+/// shared scratch, take room for the surface, not for the fluid.
 pub fn vxsph(
     mut store: ResMut<ParticleStore>,
     ghosts: Res<GhostParticles>,
     grid: Res<NeighbourGrid>,
     fluid: Res<crate::fluid::Fluid>,
-    mut params: ResMut<Vxsph>,
+    params: Res<Vxsph>,
+    mut scratch: ResMut<SlotScratch>,
 ) {
     let kernel = fluid.kernel;
-    let Vxsph {
-        epsilon: eps,
-        layer,
-        smoothed,
-    } = &mut *params;
-    let eps = *eps;
-    // Room for every slot once (a layer never needs more), so that a growing surface does
-    // not allocate in the step; the pages beyond the layer are never touched.
-    layer.clear();
-    layer.reserve(store.len());
-    smoothed.clear();
-    smoothed.reserve(store.len());
-    layer.extend(
-        (0u32..)
-            .zip(&store.phase)
-            .filter(|(_, p)| **p == Phase::FreeSurface)
-            .map(|(i, _)| i),
-    );
-    smoothed.resize(layer.len(), Vec2::ZERO);
+    let eps = params.epsilon;
+    let layer_len = store
+        .phase
+        .iter()
+        .filter(|p| **p == Phase::FreeSurface)
+        .count();
+    let (layer, smoothed) = scratch.parts::<(u32, Vec2)>((layer_len, layer_len));
+    let in_layer = (0u32..)
+        .zip(&store.phase)
+        .filter(|(_, p)| **p == Phase::FreeSurface);
+    for (slot, (i, _)) in layer.iter_mut().zip(in_layer) {
+        *slot = i;
+    }
     let view = store.fields();
     let ghost_view = ghosts.fields();
     smoothed

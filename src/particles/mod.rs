@@ -8,10 +8,12 @@
 //! [`ParticleStore`], a dense structure of arrays sorted by neighbour-grid cell, and on the
 //! [`GhostParticles`] buffer of wall mirrors. The store is filled at the start of each step
 //! and written back to the components at its end (see [`sync`]); the ghost set is decided
-//! when the neighbour grid is rebuilt and refreshed from its sources before each use.
+//! when the neighbour grid is rebuilt and refreshed from its sources before each use. The
+//! passes' per-slot working arrays come from one shared [`SlotScratch`].
 
 mod components;
 mod ghosts;
+mod scratch;
 mod shifts;
 mod spawn;
 mod store;
@@ -19,6 +21,7 @@ pub mod sync;
 
 pub use components::{Density, Mass, ParticleId, Phase, Position, Pressure, Velocity};
 pub use ghosts::GhostParticles;
+pub use scratch::{ScratchParts, SlotScratch};
 pub use shifts::{ParticleShifts, clear_shifts};
 pub use spawn::{FluidLattice, spawn_fluid};
 pub use store::{FieldView, PairResults, ParticleStore};
