@@ -22,7 +22,7 @@ pub fn body_force(
     tank: Res<TankKinematics>,
 ) {
     let f = tank.body_force(fluid.gravity);
-    for a in &mut store.acc {
-        *a += f;
+    for r in &mut store.rates {
+        r.acc += f;
     }
 }

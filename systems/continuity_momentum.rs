@@ -11,7 +11,7 @@
 
 use crate::fluid::Fluid;
 use crate::neighbours::NeighbourGrid;
-use crate::particles::{GhostParticles, ParticleStore, SlotScratch};
+use crate::particles::{GhostParticles, ParticleStore, Rates, SlotScratch};
 use crate::prelude::*;
 use crate::scene::ArtificialViscosity;
 use rayon::prelude::*;
@@ -43,15 +43,6 @@ impl Plugin for ContinuityMomentumPlugin {
         });
         sim.add_systems(Evaluation, continuity_momentum.in_set(EvalSet::Rates));
     }
-}
-
-/// One particle's sums over its pairs: the momentum terms, and the continuity terms before
-/// the factor ρᵢ.
-#[derive(Clone, Copy, Debug, Default, bytemuck::Zeroable, bytemuck::Pod)]
-#[repr(C)]
-struct RateSum {
-    acc: Vec2,
-    div: Real,
 }
 
 /// What one pair contributes, for both of its particles: ∇ᵢWᵢⱼ, the momentum factor
@@ -154,41 +145,37 @@ pub fn continuity_momentum(
         theta_h2: viscosity.theta * kernel.h() * kernel.h(),
         alpha: viscosity.alpha,
     };
-    // The sums and both sets of packed sides, from the passes' shared scratch.
-    let (sums, fluid_sides, ghost_sides) =
-        scratch.parts::<(RateSum, Side, Side)>((store.len(), store.len(), ghosts.len()));
+    // Both sets of packed sides, from the passes' shared scratch.
+    let (fluid_sides, ghost_sides) = scratch.parts::<(Side, Side)>((store.len(), ghosts.len()));
     Side::pack(&store.fields(), fluid_sides);
     Side::pack(&ghosts.fields(), ghost_sides);
-    sums.fill(RateSum::default());
     let (fluid_sides, ghost_sides) = (&*fluid_sides, &*ghost_sides);
+    // The pairs sum straight into the store's rates; `drho` holds the continuity sum
+    // Σⱼ (mⱼ/ρⱼ) uᵢⱼ·∇ᵢWᵢⱼ until the factor ρᵢ below.
+    let (view, out) = store.split();
+    out.rates.fill(Rates::default());
     grid.for_each_pair(
-        &store.pos,
+        view.pos,
         &ghosts.pos,
-        sums,
+        out.rates,
         move |s_i, s_j, i, j, r_ij, r| {
             let (a, b) = (fluid_sides[i], fluid_sides[j]);
             let t = PairTerm::of(&k, a, b, r_ij, r);
             s_i.acc -= t.grad * (b.mass * t.momentum);
             s_j.acc += t.grad * (a.mass * t.momentum);
-            s_i.div += b.volume * t.continuity;
-            s_j.div += a.volume * t.continuity;
+            s_i.drho += b.volume * t.continuity;
+            s_j.drho += a.volume * t.continuity;
         },
         move |s_i, i, j, r_ij, r| {
             let (a, b) = (fluid_sides[i], ghost_sides[j]);
             let t = PairTerm::of(&k, a, b, r_ij, r);
             s_i.acc -= t.grad * (b.mass * t.momentum);
-            s_i.div += b.volume * t.continuity;
+            s_i.drho += b.volume * t.continuity;
         },
     );
-    let (view, out) = store.split();
-    out.acc
+    out.rates
         .par_iter_mut()
-        .zip(out.drho.par_iter_mut())
-        .zip(sums.par_iter())
         .zip(view.rho.par_iter())
         .with_min_len(512)
-        .for_each(|(((acc, drho), s), rho)| {
-            *acc = s.acc;
-            *drho = rho * s.div;
-        });
+        .for_each(|(rates, rho)| rates.drho *= rho);
 }

@@ -58,8 +58,7 @@ pub fn predict(
         pos,
         vel,
         rho,
-        acc,
-        drho,
+        rates,
         ..
     } = &mut *store;
     // The step-start copy is taken in the same parallel loop.
@@ -67,14 +66,14 @@ pub fn predict(
     pos.par_iter_mut()
         .zip(vel.par_iter_mut())
         .zip(rho.par_iter_mut())
-        .zip(acc.par_iter().zip(drho.par_iter()))
+        .zip(rates.par_iter())
         .zip(start)
         .with_min_len(256)
-        .for_each(|((((p, v), r), (a, d)), (v0, r0))| {
+        .for_each(|((((p, v), r), f), (v0, r0))| {
             (*v0, *r0) = (*v, *r);
             *p += wide2(*v) * half_step;
-            *v += *a * half;
-            *r += d * half;
+            *v += f.acc * half;
+            *r += f.drho * half;
         });
 }
 
@@ -91,20 +90,19 @@ pub fn correct(
         pos,
         vel,
         rho,
-        acc,
-        drho,
+        rates,
         ..
     } = &mut *store;
     pos.par_iter_mut()
         .zip(vel.par_iter_mut())
         .zip(rho.par_iter_mut())
-        .zip(acc.par_iter().zip(drho.par_iter()))
+        .zip(rates.par_iter())
         .enumerate()
         .with_min_len(256)
-        .for_each(|(k, (((p, v), r), (a, d)))| {
-            let v_half = start.vel[k] + *a * (0.5 * dt);
+        .for_each(|(k, (((p, v), r), f))| {
+            let v_half = start.vel[k] + f.acc * (0.5 * dt);
             *p = pos0[k] + wide2(v_half) * clock.dt;
-            *v = start.vel[k] + *a * dt;
-            *r = start.rho[k] + d * dt;
+            *v = start.vel[k] + f.acc * dt;
+            *r = start.rho[k] + f.drho * dt;
         });
 }

@@ -24,4 +24,4 @@ pub use ghosts::GhostParticles;
 pub use scratch::{ScratchParts, SlotScratch};
 pub use shifts::{ParticleShifts, clear_shifts};
 pub use spawn::{FluidLattice, spawn_fluid};
-pub use store::{FieldView, PairResults, ParticleStore};
+pub use store::{FieldView, PairResults, ParticleStore, Rates};

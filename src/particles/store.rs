@@ -28,10 +28,18 @@ pub struct ParticleStore {
     pub phase: Vec<Phase>,
     /// Number of neighbours (fluid and ghost) inside the support, self excluded.
     pub neighbour_count: Vec<u32>,
-    /// Acceleration Duᵢ/Dt of the running evaluation [m/s²].
-    pub acc: Vec<Vec2>,
-    /// Density rate Dρᵢ/Dt of the running evaluation [kg/m³/s].
-    pub drho: Vec<Real>,
+    /// The rates of the running evaluation: Duᵢ/Dt and Dρᵢ/Dt.
+    pub rates: Vec<Rates>,
+}
+
+/// One particle's time derivatives in the running evaluation, side by side: the rates'
+/// pair pass sums into them in place, and the integrator reads both together.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Rates {
+    /// Acceleration Duᵢ/Dt [m/s²].
+    pub acc: Vec2,
+    /// Density rate Dρᵢ/Dt [kg/m³/s].
+    pub drho: Real,
 }
 
 /// Read-only view of the fields a neighbour contributes to a pair sum. Fluid particles and
@@ -84,8 +92,7 @@ impl ParticleStore {
             sound_speed: vec![0.0; n],
             phase: vec![Phase::Interior; n],
             neighbour_count: vec![0; n],
-            acc: vec![Vec2::ZERO; n],
-            drho: vec![0.0; n],
+            rates: vec![Rates::default(); n],
         }
     }
 
@@ -113,7 +120,7 @@ impl ParticleStore {
 
     /// Splits the store: the fields neighbours contribute, read-only, beside the
     /// per-particle results a pair loop writes (rates, neighbour counts, phases), so that one
-    /// parallel loop can read every neighbour and write its own particle.
+    /// pass can read every neighbour and write the results of both particles of a pair.
     pub fn split(&mut self) -> (FieldView<'_>, PairResults<'_>) {
         let Self {
             pos,
@@ -122,8 +129,7 @@ impl ParticleStore {
             mass,
             pressure,
             sound_speed,
-            acc,
-            drho,
+            rates,
             neighbour_count,
             phase,
             ..
@@ -138,8 +144,7 @@ impl ParticleStore {
                 sound_speed,
             },
             PairResults {
-                acc,
-                drho,
+                rates,
                 neighbour_count,
                 phase,
             },
@@ -150,10 +155,8 @@ impl ParticleStore {
 /// The per-particle arrays a pair loop writes, split off the store by
 /// [`ParticleStore::split`].
 pub struct PairResults<'a> {
-    /// Acceleration.
-    pub acc: &'a mut [Vec2],
-    /// Density rate.
-    pub drho: &'a mut [Real],
+    /// Rates.
+    pub rates: &'a mut [Rates],
     /// Neighbour count.
     pub neighbour_count: &'a mut [u32],
     /// Phase.
