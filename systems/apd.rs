@@ -61,8 +61,8 @@ pub struct Apd {
 
 /// One particle's sums over its neighbours: Σⱼ rᵢⱼ/rᵢⱼ³, Σⱼ (uᵢ − uⱼ)Wᵢⱼ, Σⱼ rᵢⱼ, Σⱼ Wᵢⱼ and
 /// Nᵢ (the W sums for the local coefficient only); a single pair's terms in the same form.
-/// Nᵢ is a `Real` (exact for any neighbour count) so that the sums are plain words in the passes'
-/// shared scratch.
+/// Nᵢ is a `Real` (exact for any neighbour count), so that the sums are plain words in the
+/// passes' shared scratch.
 #[derive(Clone, Copy, Debug, Default, bytemuck::Zeroable, bytemuck::Pod)]
 #[repr(C)]
 struct ApdSum {
