@@ -38,8 +38,8 @@ impl Plugin for VxsphPlugin {
 }
 
 /// Smooths the velocity of the free-surface particles (all from the old velocities). Only
-/// the layer's slots are visited: its slots and their smoothed velocities, from the passes'
-/// shared scratch, take room for the surface, not for the fluid.
+/// the layer's slots are visited; its slots and their smoothed velocities live in the passes'
+/// shared scratch.
 pub fn vxsph(
     mut store: ResMut<ParticleStore>,
     ghosts: Res<GhostParticles>,
@@ -50,18 +50,18 @@ pub fn vxsph(
 ) {
     let kernel = fluid.kernel;
     let eps = params.epsilon;
-    let layer_len = store
-        .phase
-        .iter()
-        .filter(|p| **p == Phase::FreeSurface)
-        .count();
-    let (layer, smoothed) = scratch.parts::<(u32, Vec2)>((layer_len, layer_len));
-    let in_layer = (0u32..)
-        .zip(&store.phase)
-        .filter(|(_, p)| **p == Phase::FreeSurface);
-    for (slot, (i, _)) in layer.iter_mut().zip(in_layer) {
-        *slot = i;
+    // Room for a layer of every slot (the rates take more of the scratch than that), filled
+    // in one pass over the phases and cut to the layer.
+    let n = store.len();
+    let (slots, velocities) = scratch.parts::<(u32, Vec2)>((n, n));
+    let mut layer_len = 0;
+    for (i, phase) in (0u32..).zip(&store.phase) {
+        if *phase == Phase::FreeSurface {
+            slots[layer_len] = i;
+            layer_len += 1;
+        }
     }
+    let (layer, smoothed) = (&slots[..layer_len], &mut velocities[..layer_len]);
     let view = store.fields();
     let ghost_view = ghosts.fields();
     smoothed

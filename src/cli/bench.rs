@@ -249,9 +249,9 @@ fn summary(args: &BenchArgs, rounds: Vec<Round>) -> serde_json::Value {
         .json
         .clone();
     // The process's peak, over every round.
-    json["peak_rss_bytes"] = peak_rss_bytes().into();
-    json["bytes_per_particle"] =
-        (peak_rss_bytes() as f64 / json["particles"].as_f64().unwrap_or(1.0)).into();
+    let peak = peak_rss_bytes();
+    json["peak_rss_bytes"] = peak.into();
+    json["bytes_per_particle"] = (peak as f64 / json["particles"].as_f64().unwrap_or(1.0)).into();
     json["rounds"] = args.rounds.into();
     if rounds.len() > 1 {
         let counts: Vec<serde_json::Value> = (0..per_round)
