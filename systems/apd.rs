@@ -228,21 +228,22 @@ pub fn apd_sums(
             s_i.add(&t);
         },
     );
+    // One pass over the sums: the shift factors, and the neighbour counts where these sums
+    // stand in for the free-surface count's.
+    let counting = count_provided.is_some();
     let factors = &mut params.factors;
     factors.resize(store.len(), ShiftFactors::default());
     factors
         .par_iter_mut()
+        .zip(store.neighbour_count.par_iter_mut())
         .zip(sums.par_iter())
         .with_min_len(512)
-        .for_each(|(f, s)| *f = ShiftFactors::of(s, local));
-    if count_provided.is_some() {
-        store
-            .neighbour_count
-            .par_iter_mut()
-            .zip(sums.par_iter())
-            .with_min_len(512)
-            .for_each(|(n, s)| *n = s.count as u32);
-    }
+        .for_each(|((f, n), s)| {
+            *f = ShiftFactors::of(s, local);
+            if counting {
+                *n = s.count as u32;
+            }
+        });
 }
 
 /// Computes every interior particle's displacement from [`apd_sums`] and moves it; the
