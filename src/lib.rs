@@ -23,6 +23,7 @@ pub mod diagnostics;
 pub mod fluid;
 pub mod kernel;
 pub mod math;
+pub mod motion;
 pub mod neighbours;
 pub mod output;
 pub mod particles;

@@ -1,10 +1,12 @@
-//! Body forces per unit mass: gravity and, in the tank frame, the inertial force of the
-//! tank's acceleration: f = (−ẍ_T, −g).
+//! Body forces per unit mass: gravity and the fictitious forces of the tank frame
+//! ([`TankKinematics::body_force_at`]): for a tank that only translates,
+//! f = (−ẍ, −g − z̈), the same everywhere; a rolling tank adds the Euler, centrifugal and
+//! Coriolis terms, which depend on each particle's position and velocity.
 
 use crate::particles::ParticleStore;
 use crate::prelude::*;
 
-/// Adds gravity and the tank-frame inertial force to every particle's acceleration.
+/// Adds gravity and the tank-frame fictitious forces to every particle's acceleration.
 pub struct BodyForcePlugin;
 
 impl Plugin for BodyForcePlugin {
@@ -13,16 +15,24 @@ impl Plugin for BodyForcePlugin {
     }
 }
 
-/// acc += f, f = (−ẍ_T, −g) ([`TankKinematics::body_force`]). A sequential loop: on two
-/// threads rayon's default split of this one-add-per-particle loop took 21–25 µs per step
-/// against 5 µs on one (`bench --profile`), the task hand-offs costing more than the adds.
+/// acc += f. A sequential loop: on two threads rayon's split of this one-add-per-particle
+/// loop cost more in task hand-offs than the adds (`bench --profile`).
 pub fn body_force(
     mut store: ResMut<ParticleStore>,
     fluid: Res<crate::fluid::Fluid>,
     tank: Res<TankKinematics>,
 ) {
-    let f = tank.body_force(fluid.gravity);
-    for r in &mut store.rates {
-        r.acc += f;
+    let g = fluid.gravity;
+    if let Some(f) = tank.uniform_body_force(g) {
+        for r in &mut store.rates {
+            r.acc += f;
+        }
+        return;
+    }
+    let ParticleStore {
+        pos, vel, rates, ..
+    } = &mut *store;
+    for ((r, &p), &v) in rates.iter_mut().zip(pos.iter()).zip(vel.iter()) {
+        r.acc += tank.body_force_at(g, p, v);
     }
 }

@@ -104,6 +104,38 @@ struct Constants {
     alpha: Real,
 }
 
+impl Constants {
+    fn new(fluid: &Fluid, viscosity: &Viscosity) -> Self {
+        let kernel = fluid.kernel;
+        Self {
+            kernel,
+            h: kernel.h(),
+            theta_h2: viscosity.theta * kernel.h() * kernel.h(),
+            alpha: viscosity.alpha,
+        }
+    }
+}
+
+/// The acceleration of particle `i` of `a` by particle `j` of `b` (fluid or ghost) at
+/// separation rᵢⱼ = rᵢ − rⱼ, r = |rᵢⱼ|: −mⱼ (pᵢ/ρᵢ² + pⱼ/ρⱼ² + Πᵢⱼ) ∇ᵢWᵢⱼ, the momentum
+/// equation's pair term exactly as [`continuity_momentum`] sums it, for passes that need
+/// single pair forces (the wall loads, `wall_loads.rs`).
+#[allow(clippy::too_many_arguments)]
+pub fn pair_acceleration(
+    fluid: &Fluid,
+    viscosity: &Viscosity,
+    a: &crate::particles::FieldView<'_>,
+    i: usize,
+    b: &crate::particles::FieldView<'_>,
+    j: usize,
+    r_ij: Vec2,
+    r: Real,
+) -> Vec2 {
+    let (a, b) = (Side::of(a, i), Side::of(b, j));
+    let t = PairTerm::of(&Constants::new(fluid, viscosity), a, b, r_ij, r);
+    -t.grad * (b.mass * t.momentum)
+}
+
 impl PairTerm {
     #[inline(always)]
     fn of(k: &Constants, a: Side, b: Side, r_ij: Vec2, r: Real) -> Self {
@@ -138,13 +170,7 @@ pub fn continuity_momentum(
     viscosity: Res<Viscosity>,
     mut scratch: ResMut<SlotScratch>,
 ) {
-    let kernel = fluid.kernel;
-    let k = Constants {
-        kernel,
-        h: kernel.h(),
-        theta_h2: viscosity.theta * kernel.h() * kernel.h(),
-        alpha: viscosity.alpha,
-    };
+    let k = Constants::new(&fluid, &viscosity);
     // Both sets of packed sides, from the passes' shared scratch.
     let (fluid_sides, ghost_sides) = scratch.parts::<(Side, Side)>((store.len(), ghosts.len()));
     Side::pack(&store.fields(), fluid_sides);

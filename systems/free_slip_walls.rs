@@ -8,7 +8,8 @@
 //! it, and refreshed from their sources before each use.
 //!
 //! Ghost pressure (the paper is silent): with [`WallPressure::BodyForce`] (the default) a
-//! ghost's pressure is its source's plus ρ f·(r_ghost − r_source), f = (−ẍ_T, −g), where
+//! ghost's pressure is its source's plus ρ f·(r_ghost − r_source), f the body force at the
+//! source ([`TankKinematics::body_force_at`]: (−ẍ_T, −g) for a swaying tank), where
 //! that term is positive, so the pressure field continues linearly into the walls the body
 //! force presses the fluid onto, with the gradient ∂p/∂n = ρ f·n the momentum equation
 //! demands there (at the roof and a trailing wall the ghost keeps its source's pressure,
@@ -133,7 +134,7 @@ pub fn mirror_ghosts(
     tank: Res<TankKinematics>,
 ) {
     let body_force = match rule.0 {
-        WallPressure::BodyForce => Some(tank.body_force(fluid.gravity)),
+        WallPressure::BodyForce => Some((&*tank, fluid.gravity)),
         WallPressure::Mirror => None,
     };
     ghosts.mirror_from(&store, body_force);

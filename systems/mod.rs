@@ -10,7 +10,7 @@
 //! |--------------------------|----------------------------|---------------------------------------|--------------------|
 //! | `neighbour_grid.rs`      | [`NeighbourGridPlugin`]    | `SearchSet::Sort`, `Lists`            | always             |
 //! | `free_slip_walls.rs`     | [`FreeSlipWallsPlugin`]    | `SearchSet::Ghosts`, `EvalSet::Ghosts`, `StepSet::Boundary` | always |
-//! | `tank_motion.rs`         | [`SwayMotionPlugin`]       | `EvalSet::TankMotion`, `StepSet::Probes` | `motion`        |
+//! | `tank_motion.rs`         | [`TankMotionPlugin`]       | `EvalSet::TankMotion`, `StepSet::Probes` | `motion`        |
 //! | `equation_of_state.rs`   | [`TaitEquationOfStatePlugin`] | `EvalSet::EquationOfState`         | always             |
 //! | `continuity_momentum.rs` | [`ContinuityMomentumPlugin`] | `EvalSet::Rates`                    | always (Π with `viscosity`) |
 //! | `body_force.rs`          | [`BodyForcePlugin`]        | `EvalSet::Forces`                     | always             |
@@ -20,6 +20,8 @@
 //! | `vxsph.rs`               | [`VxsphPlugin`]            | `StepSet::VelocitySmoothing`          | `vxsph`            |
 //! | `apd.rs`                 | [`ApdPlugin`]              | `StepSet::Shifting` (and `FreeSurface`, `pass: WithFreeSurface`) | `shifting` |
 //! | `elevation_probe.rs`     | [`ElevationProbePlugin`]   | `StepSet::Probes`                     | `probes` not empty |
+//! | `pressure_sensors.rs`    | [`PressureSensorsPlugin`]  | `StepSet::Probes`                     | `sensors` not empty |
+//! | `wall_loads.rs`          | [`WallLoadsPlugin`]        | `EvalSet::Last`, `StepSet::Probes`    | `loads: true`      |
 
 pub mod apd;
 pub mod body_force;
@@ -31,8 +33,10 @@ pub mod free_slip_walls;
 pub mod free_surface;
 pub mod neighbour_grid;
 pub mod predictor_corrector;
+pub mod pressure_sensors;
 pub mod tank_motion;
 pub mod vxsph;
+pub mod wall_loads;
 
 pub use apd::ApdPlugin;
 pub use body_force::BodyForcePlugin;
@@ -44,12 +48,14 @@ pub use free_slip_walls::FreeSlipWallsPlugin;
 pub use free_surface::FreeSurfacePlugin;
 pub use neighbour_grid::NeighbourGridPlugin;
 pub use predictor_corrector::PredictorCorrectorPlugin;
-pub use tank_motion::SwayMotionPlugin;
+pub use pressure_sensors::PressureSensorsPlugin;
+pub use tank_motion::{RigidMotion, TankMotionPlugin};
 pub use vxsph::VxsphPlugin;
+pub use wall_loads::WallLoadsPlugin;
 
 use crate::Plugin;
 use crate::math::Real;
-use crate::scene::{DensityCorrection, Motion, Scene, SurfacePressure};
+use crate::scene::{DensityCorrection, LoadRate, Scene, SurfacePressure};
 
 /// The stock plugins a scene switches on, in build order.
 pub fn plugins_for(scene: &Scene) -> Vec<Box<dyn Plugin>> {
@@ -70,17 +76,11 @@ pub fn plugins_for(scene: &Scene) -> Vec<Box<dyn Plugin>> {
         Box::new(BodyForcePlugin),
         Box::new(PredictorCorrectorPlugin),
     ];
-    if let Some(Motion::Sway {
-        amplitude,
-        frequency,
-        phase,
-    }) = scene.motion
-    {
-        plugins.push(Box::new(SwayMotionPlugin {
-            amplitude,
-            frequency,
-            phase,
-        }));
+    if let Some(motion) = &scene.motion {
+        // A scene loaded from its file has had its tables checked (`scene::load`).
+        let motion = RigidMotion::from_scene(motion)
+            .unwrap_or_else(|e| panic!("motion table: {}", e.message));
+        plugins.push(Box::new(TankMotionPlugin { motion }));
     }
     if let Some(fs) = s.free_surface {
         plugins.push(Box::new(FreeSurfacePlugin {
@@ -103,6 +103,16 @@ pub fn plugins_for(scene: &Scene) -> Vec<Box<dyn Plugin>> {
             max_shift: (sh.max_shift * scene.fluid.spacing) as Real,
             pass: sh.pass,
         }));
+    }
+    let every_step = scene.output.load_rate == LoadRate::EveryStep;
+    if !scene.sensors.is_empty() {
+        plugins.push(Box::new(PressureSensorsPlugin {
+            sensors: scene.sensors.clone(),
+            every_step,
+        }));
+    }
+    if scene.loads {
+        plugins.push(Box::new(WallLoadsPlugin { every_step }));
     }
     if !scene.probes.is_empty() {
         plugins.push(Box::new(ElevationProbePlugin {

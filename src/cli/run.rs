@@ -68,6 +68,7 @@ pub fn load_scene(
             return Err(format!("--duration {d}: must be zero or positive"));
         }
         scene.end_time = d;
+        scene::check_motion_tables(&scene).map_err(|e| format!("{e} (with --duration {d})"))?;
     }
     Ok((scene, loaded.text))
 }

@@ -395,6 +395,67 @@ impl NeighbourGrid {
         );
     }
 
+    /// Calls `f(j, r_ij, r)` for every ghost j within the support of store slot `i` at its
+    /// current position `p`, in ascending ghost order: the wall part of
+    /// [`Self::for_each_neighbour`], for passes that need the fluid–wall pairs alone (the
+    /// wall loads). Valid as that one.
+    #[inline]
+    pub fn for_each_ghost_neighbour(
+        &self,
+        i: usize,
+        p: Point,
+        ghost_pos: &[Point],
+        mut f: impl FnMut(usize, Vec2, Real),
+    ) {
+        let b = self.bounds[i];
+        if b.ghost == b.end {
+            return;
+        }
+        with_list_entries!(
+            &self.lists[i / LIST_BLOCK],
+            i,
+            |entries, _fluid_base, ghost_base| {
+                for &e in &entries[b.ghost as usize..b.end as usize] {
+                    let j = ghost_base + e.offset();
+                    let r_ij = narrow2(p - ghost_pos[j]);
+                    let r2 = r_ij.length_squared();
+                    if self.in_support(r2) {
+                        f(j, r_ij, r2.sqrt());
+                    }
+                }
+            }
+        );
+    }
+
+    /// The store slots of the fluid particles binned in the 3 × 3 cells around the point
+    /// `p`: every particle within the support of `p` is among them while the lists are
+    /// valid (it has moved at most half the skin from where it was binned, and a cell is
+    /// support + skin wide). For probes of the fluid around a point (the wall sensors).
+    pub fn fluid_slots_near(&self, p: Point) -> impl Iterator<Item = usize> + '_ {
+        block_rows(
+            self.origin,
+            self.cell_size,
+            self.nx,
+            self.nz,
+            &self.fluid_start,
+            p,
+        )
+        .flatten()
+    }
+
+    /// The ghosts binned in the 3 × 3 cells around `p`, as [`Self::fluid_slots_near`].
+    pub fn ghost_slots_near(&self, p: Point) -> impl Iterator<Item = usize> + '_ {
+        block_rows(
+            self.origin,
+            self.cell_size,
+            self.nx,
+            self.nz,
+            &self.ghost_start,
+            p,
+        )
+        .flatten()
+    }
+
     /// Visits every pair of fluid particles within the support once, as `pair(sᵢ, sⱼ, i, j,
     /// rᵢⱼ, r)` with i < j, and every (fluid particle, ghost) pair as `ghost_pair(sᵢ, i, j,
     /// rᵢⱼ, r)`, where sᵢ and sⱼ are the two particles' entries of `sums`: a pair term is

@@ -113,7 +113,12 @@ impl Plugin for McapOutputPlugin {
             period: 1.0 / spec.rate,
             frames: 0,
         });
-        sim.add_systems(Step, write_frame.run_if(output_due).in_set(StepSet::Output));
+        sim.add_systems(
+            Step,
+            (write_step_topics, write_frame.run_if(output_due))
+                .chain()
+                .in_set(StepSet::Output),
+        );
     }
 }
 
@@ -305,6 +310,50 @@ fn nanos(t: f64) -> u64 {
     (t.max(0.0) * 1e9).round() as u64
 }
 
+impl McapOutput {
+    /// Logs the probe topics of the frame (`every_step` false) or of the step (true) at
+    /// simulated time `t`, opening the channels of topics declared since the last call.
+    fn log_probe_topics(&mut self, probes: &ProbeTopics, t: f64, every_step: bool) {
+        for declared in &probes.topics()[self.probes.len()..] {
+            let channel = json_channel(
+                &self.context,
+                &declared.topic,
+                &declared.schema_name,
+                &declared.schema,
+            );
+            if let Err(e) = &channel {
+                eprintln!("warning: cannot create {}: {e}", declared.topic);
+            }
+            self.probes.push(channel.ok());
+        }
+        for (index, channel) in self.probes.iter().enumerate() {
+            if let Some(channel) = channel
+                && probes.topics()[index].every_step == every_step
+            {
+                channel.log_with_meta(
+                    probes.message(index, t).to_string().as_bytes(),
+                    PartialMetadata {
+                        log_time: Some(nanos(t)),
+                    },
+                );
+            }
+        }
+    }
+}
+
+/// Logs the topics marked [`ProbeTopics::log_every_step`], after every step.
+pub fn write_step_topics(
+    mut out: ResMut<McapOutput>,
+    clock: Res<SimClock>,
+    probes: Res<ProbeTopics>,
+) {
+    if probes.topics().iter().any(|p| p.every_step) {
+        let started = std::time::Instant::now();
+        out.log_probe_topics(&probes, clock.time, true);
+        out.seconds += started.elapsed().as_secs_f64();
+    }
+}
+
 /// Writes one output frame: particles (every k-th frame), transform, probes and stats.
 #[allow(clippy::too_many_arguments)]
 pub fn write_frame(
@@ -375,16 +424,23 @@ pub fn write_frame(
         };
         out.particles.log_with_time(&cloud, log_time);
     }
+    let origin = kinematics.tank_origin();
     let transform = FrameTransform {
         timestamp: Some(timestamp(log_time)),
         parent_frame_id: "world".to_string(),
         child_frame_id: "tank".to_string(),
         translation: Some(Vector3 {
-            x: kinematics.displacement,
-            y: 0.0,
+            x: origin.x,
+            y: origin.y,
             z: 0.0,
         }),
-        rotation: identity_pose().orientation,
+        // The roll about the axis normal to the (x, y) plane the particles are drawn in.
+        rotation: Some(Quaternion {
+            x: 0.0,
+            y: 0.0,
+            z: (0.5 * kinematics.angle).sin(),
+            w: (0.5 * kinematics.angle).cos(),
+        }),
     };
     out.tf.log_with_time(&transform, log_time);
     if let Some(server) = &out.live {
@@ -392,28 +448,7 @@ pub fn write_frame(
     }
     out.walls
         .log_with_time(&tank_outline(&tank, timestamp(log_time)), log_time);
-    for declared in &probes.topics()[out.probes.len()..] {
-        let channel = json_channel(
-            &out.context,
-            &declared.topic,
-            &declared.schema_name,
-            &declared.schema,
-        );
-        if let Err(e) = &channel {
-            eprintln!("warning: cannot create {}: {e}", declared.topic);
-        }
-        out.probes.push(channel.ok());
-    }
-    for (index, channel) in out.probes.iter().enumerate() {
-        if let Some(channel) = channel {
-            channel.log_with_meta(
-                probes.message(index, t).to_string().as_bytes(),
-                PartialMetadata {
-                    log_time: Some(log_time),
-                },
-            );
-        }
-    }
+    out.log_probe_topics(&probes, t, false);
     let stats = RunStats::measure(&store, ghosts.len(), &fluid, &tank, &clock, contacts.total);
     if let Ok(json) = serde_json::to_vec(&stats) {
         out.stats.log_with_meta(

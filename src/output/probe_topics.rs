@@ -5,8 +5,9 @@
 //! name, JSON schema, fields with their first values) and sets the fields from its system
 //! every step ([`ProbeTopics::set`], no allocation). The MCAP output logs every declared
 //! topic once per output frame, the fields with the simulated `time` added
-//! ([`ProbeTopics::message`]); it opens the channel of a topic declared after it was built
-//! at its next frame.
+//! ([`ProbeTopics::message`]), or after every step for a topic marked
+//! [`ProbeTopics::log_every_step`]; it opens the channel of a topic declared after it was
+//! built at its next frame.
 //!
 //! [`ProbeTopics::set`] takes `&self` (each field is an atomic cell): probe systems read the
 //! resource with `Res<ProbeTopics>`, so that two probes in `StepSet::Probes` need no order
@@ -66,6 +67,9 @@ pub struct ProbeTopic {
     pub schema_name: String,
     /// The JSON schema of one message, `time` included.
     pub schema: String,
+    /// Logged after every time step instead of with each output frame
+    /// ([`ProbeTopics::log_every_step`]).
+    pub every_step: bool,
     fields: Vec<ProbeField>,
 }
 
@@ -113,9 +117,17 @@ impl ProbeTopics {
             topic: topic.into(),
             schema_name: schema_name.into(),
             schema: schema.into(),
+            every_step: false,
             fields,
         });
         ProbeTopicId(self.topics.len() - 1)
+    }
+
+    /// Logs topic `id` after every time step rather than with each output frame: for
+    /// readings whose events are shorter than the output period (a wall impact lasts
+    /// milliseconds).
+    pub fn log_every_step(&mut self, id: ProbeTopicId) {
+        self.topics[id.0].every_step = true;
     }
 
     /// Sets field `field` (its index in the declaration) of topic `id`. Panics if the value

@@ -3,7 +3,7 @@
 
 use super::{FieldView, ParticleStore};
 use crate::math::{Point, Real, Vec2, narrow2};
-use crate::tank::Mirror;
+use crate::tank::{Mirror, TankKinematics};
 use bevy_ecs::prelude::*;
 
 /// Mirror images of the fluid particles near the walls, sorted by neighbour-grid cell.
@@ -77,13 +77,20 @@ impl GhostParticles {
 
     /// Refreshes every ghost from its source: mirrored position and velocity, copied density,
     /// mass and sound speed. The pressure is the source's, plus ρ f·(r_ghost − r_source) when
-    /// a body force per unit mass `f` is given and that term is positive: the wall-normal
+    /// the tank's motion and gravity are given (f the body force per unit mass at the
+    /// source, [`TankKinematics::body_force_at`]) and that term is positive: the wall-normal
     /// gradient ∂p/∂n = ρ f·n that the momentum equation requires at a wall at rest in the
     /// tank frame, where the body force presses the fluid onto the wall. Where it pulls the
     /// fluid off a wall (the roof under gravity, the trailing wall of an accelerating tank)
     /// the ghost keeps the source's pressure: a lower ghost pressure would draw surface
     /// particles, whose own pressure is zero, onto the wall.
-    pub fn mirror_from(&mut self, store: &ParticleStore, body_force: Option<Vec2>) {
+    pub fn mirror_from(
+        &mut self,
+        store: &ParticleStore,
+        body_force: Option<(&TankKinematics, Real)>,
+    ) {
+        // One force for all ghosts unless the tank turns (then f varies with the source).
+        let uniform = body_force.and_then(|(tank, g)| tank.uniform_body_force(g));
         for g in 0..self.source.len() {
             let s = self.source[g] as usize;
             let m = self.mirror[g];
@@ -94,7 +101,11 @@ impl GhostParticles {
             self.mass[g] = store.mass[s];
             let (rho, p) = (store.rho[s], store.pressure[s]);
             let p = match body_force {
-                Some(f) => p + (rho * f.dot(narrow2(pos - store.pos[s]))).max(0.0),
+                Some((tank, gravity)) => {
+                    let f = uniform
+                        .unwrap_or_else(|| tank.body_force_at(gravity, store.pos[s], store.vel[s]));
+                    p + (rho * f.dot(narrow2(pos - store.pos[s]))).max(0.0)
+                }
                 None => p,
             };
             self.pressure[g] = p;

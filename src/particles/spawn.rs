@@ -26,9 +26,12 @@ pub struct FluidLattice {
 
 impl FluidLattice {
     /// Builds the lattice of a scene. Each particle's hydrostatic pressure is
-    /// p = ρ₀ g (η − z) below the local surface η, and its density the Tait equation's
-    /// inverse ρ = ρ₀ (1 + γp/(ρ₀c₀²))^(1/γ).
+    /// p = ρ₀ g cos θ₀ (η − z) below the local surface η, and its density the Tait
+    /// equation's inverse ρ = ρ₀ (1 + γp/(ρ₀c₀²))^(1/γ). A layer in a tank that starts
+    /// rolled by θ₀ has its surface level in the world, η = D − x tan θ₀ in the tank (the
+    /// line through the tank's centre at the still depth, which keeps the fluid's area).
     pub fn from_scene(scene: &Scene) -> Self {
+        let tilt = initial_roll(scene);
         let dx = scene.fluid.spacing;
         let l = scene.tank.length;
         let rho0 = scene.fluid.density;
@@ -52,13 +55,16 @@ impl FluidLattice {
                 FluidBody::Layer {
                     depth,
                     first_mode_amplitude,
-                } => depth + first_mode_amplitude * (std::f64::consts::PI * (x - left) / l).cos(),
+                } => {
+                    depth + first_mode_amplitude * (std::f64::consts::PI * (x - left) / l).cos()
+                        - x * tilt.tan()
+                }
                 FluidBody::Column { height, .. } => height,
             };
             let rows = (surface / sz).round().max(1.0) as usize;
             for k in 0..rows {
                 let z = (k as f64 + 0.5) * sz;
-                let p = (rho0 * scene.scheme.gravity * (surface - z).max(0.0)) as Real;
+                let p = (rho0 * scene.scheme.gravity * tilt.cos() * (surface - z).max(0.0)) as Real;
                 let rho = fluid.density_at_pressure(p);
                 lattice.pos.push(Point::new(x, z));
                 lattice.rho.push(rho);
@@ -77,6 +83,18 @@ impl FluidLattice {
     /// True for an empty lattice.
     pub fn is_empty(&self) -> bool {
         self.pos.is_empty()
+    }
+}
+
+/// The roll angle at t = 0 of a scene's motion (0 without one; a table the scene loader
+/// has not checked counts as 0 here and fails where the motion is built).
+fn initial_roll(scene: &Scene) -> f64 {
+    let Some(motion) = &scene.motion else {
+        return 0.0;
+    };
+    match motion.rigid().roll {
+        Some(roll) => crate::motion::Signal::from_scene(&roll).map_or(0.0, |s| s.at(0.0)[0]),
+        None => 0.0,
     }
 }
 

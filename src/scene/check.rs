@@ -1,7 +1,7 @@
 //! Physical sanity checks, run before the first step: an impossible scene is an error, a
 //! doubtful one a warning that names the number and why.
 
-use super::{FluidBody, Motion, Scene, SceneError, locate, text::Location};
+use super::{FluidBody, Motion, MotionSignal, Scene, SceneError, locate, text::Location};
 use crate::kernel::QuinticKernel;
 use crate::math::wide;
 use std::fmt;
@@ -283,28 +283,10 @@ pub fn check(scene: &Scene) -> Vec<Finding> {
             );
         }
     }
-    if let Some(Motion::Sway {
-        amplitude,
-        frequency,
-        phase,
-    }) = scene.motion
-    {
-        if !(amplitude.is_finite() && amplitude >= 0.0) {
-            error(
-                "motion.amplitude",
-                format!("must be zero or positive, got {amplitude}"),
-            );
-        }
-        if !(frequency.is_finite() && frequency >= 0.0) {
-            error(
-                "motion.frequency",
-                format!("must be zero or positive, got {frequency}"),
-            );
-        }
-        if !phase.is_finite() {
-            error("motion.phase", format!("must be finite, got {phase}"));
-        }
+    if let Some(motion) = &scene.motion {
+        check_motion(motion, &mut error);
     }
+    check_sensors(scene, &mut error);
     let mut names = std::collections::HashSet::new();
     for (k, p) in scene.probes.iter().enumerate() {
         if p.name.is_empty()
@@ -416,14 +398,7 @@ fn warnings(scene: &Scene, top_row_count: u32, out: &mut Vec<Finding>) {
     let s = &scene.scheme;
     let h = scene.smoothing_length();
     let g = s.gravity;
-    let tank_speed = match scene.motion {
-        Some(Motion::Sway {
-            amplitude,
-            frequency,
-            ..
-        }) => amplitude * frequency,
-        None => 0.0,
-    };
+    let (tank_speed, tank_accel) = motion_peaks(scene);
     let fall_height = match scene.fluid.body {
         FluidBody::Layer { depth, .. } => depth,
         FluidBody::Column { height, .. } => height,
@@ -447,14 +422,7 @@ fn warnings(scene: &Scene, top_row_count: u32, out: &mut Vec<Finding>) {
             ),
         );
     }
-    let accel = g + match scene.motion {
-        Some(Motion::Sway {
-            amplitude,
-            frequency,
-            ..
-        }) => amplitude * frequency * frequency,
-        None => 0.0,
-    };
+    let accel = g + tank_accel;
     if accel > 0.0 && s.time_step > 0.25 * (h / accel).sqrt() {
         warn(
             "scheme.time_step",
@@ -496,5 +464,151 @@ fn warnings(scene: &Scene, top_row_count: u32, out: &mut Vec<Finding>) {
             "scheme.smoothing_ratio",
             format!("h/Δx = {} is outside the usual 1.0–2.0", s.smoothing_ratio),
         );
+    }
+}
+
+/// Errors in a motion's numbers (its tables are read and checked by the loader).
+fn check_motion(motion: &Motion, error: &mut impl FnMut(&str, String)) {
+    let signal = |path: &str, s: &MotionSignal, error: &mut dyn FnMut(&str, String)| match *s {
+        MotionSignal::Constant(v) => {
+            if !v.is_finite() {
+                error(path, format!("must be finite, got {v}"));
+            }
+        }
+        MotionSignal::Harmonic {
+            amplitude,
+            frequency,
+            phase,
+        } => {
+            let (a, w, p) = (
+                format!("{path}.amplitude"),
+                format!("{path}.frequency"),
+                format!("{path}.phase"),
+            );
+            if !(amplitude.is_finite() && amplitude >= 0.0) {
+                error(&a, format!("must be zero or positive, got {amplitude}"));
+            }
+            if !(frequency.is_finite() && frequency >= 0.0) {
+                error(&w, format!("must be zero or positive, got {frequency}"));
+            }
+            if !phase.is_finite() {
+                error(&p, format!("must be finite, got {phase}"));
+            }
+        }
+        MotionSignal::Table {
+            ref file, scale, ..
+        } => {
+            if file.trim().is_empty() {
+                error(&format!("{path}.file"), "names no file".to_string());
+            }
+            if !(scale.is_finite() && scale != 0.0) {
+                error(
+                    &format!("{path}.scale"),
+                    format!("must be finite and not zero, got {scale}"),
+                );
+            }
+        }
+    };
+    match motion {
+        Motion::Sway { .. } => {
+            let spec = motion.rigid();
+            if let Some(surge) = spec.surge {
+                signal("motion", &surge, error);
+            }
+        }
+        Motion::Rigid {
+            pivot,
+            surge,
+            heave,
+            roll,
+        } => {
+            if !(pivot.0.is_finite() && pivot.1.is_finite()) {
+                error("motion.pivot", format!("must be finite, got {pivot:?}"));
+            }
+            for (path, s) in [
+                ("motion.surge", surge),
+                ("motion.heave", heave),
+                ("motion.roll", roll),
+            ] {
+                if let Some(s) = s {
+                    signal(path, s, error);
+                }
+            }
+        }
+    }
+}
+
+/// The largest wall speed and acceleration the motion gives a point of the tank, for the
+/// time-step and sound-speed warnings (harmonic and constant signals; a table adds none).
+fn motion_peaks(scene: &Scene) -> (f64, f64) {
+    let Some(motion) = &scene.motion else {
+        return (0.0, 0.0);
+    };
+    let spec = motion.rigid();
+    let peaks = |s: &Option<std::borrow::Cow<'_, MotionSignal>>| {
+        s.as_ref().and_then(|s| s.peaks()).unwrap_or([0.0; 3])
+    };
+    let ([_, vx, ax], [_, vz, az], [th, w, dw]) =
+        (peaks(&spec.surge), peaks(&spec.heave), peaks(&spec.roll));
+    // The farthest corner from the pivot sets the largest rotational speed.
+    let (l, h) = (scene.tank.length, scene.tank.height);
+    let arm = [(-0.5 * l, 0.0), (0.5 * l, 0.0), (-0.5 * l, h), (0.5 * l, h)]
+        .iter()
+        .map(|&(x, z)| (x - spec.pivot.0).hypot(z - spec.pivot.1))
+        .fold(0.0, f64::max);
+    (
+        vx.hypot(vz) + w * arm,
+        ax.hypot(az) + (dw + w * w) * arm + scene.scheme.gravity * th.min(1.0),
+    )
+}
+
+/// Sensor names (unique, usable in a topic) and their places on their walls.
+fn check_sensors(scene: &Scene, error: &mut impl FnMut(&str, String)) {
+    let mut names = std::collections::HashSet::new();
+    for (k, sensor) in scene.sensors.iter().enumerate() {
+        let field = |f: &str| format!("sensors[{k}].{f}");
+        if sensor.name.is_empty()
+            || !sensor
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        {
+            error(
+                &field("name"),
+                format!(
+                    "`{}` is not a sensor name: use letters, digits, `_` or `-`",
+                    sensor.name
+                ),
+            );
+        } else if !names.insert(sensor.name.clone()) {
+            error(
+                &field("name"),
+                format!("a sensor named `{}` already exists", sensor.name),
+            );
+        }
+        let (l, h) = (scene.tank.length, scene.tank.height);
+        let (lo, hi, along) = match sensor.wall {
+            super::Wall::Left | super::Wall::Right => (0.0, h, "the height above the bottom"),
+            super::Wall::Bottom | super::Wall::Roof => (-0.5 * l, 0.5 * l, "x (tank centre 0)"),
+        };
+        if !(sensor.position.is_finite() && sensor.position >= lo && sensor.position <= hi) {
+            error(
+                &field("position"),
+                format!(
+                    "{} is off the {:?} wall: the position is {along}, in [{lo}, {hi}] m",
+                    sensor.position, sensor.wall
+                ),
+            );
+        }
+        if !(sensor.diameter.is_finite() && sensor.diameter >= 0.0 && sensor.diameter <= hi - lo) {
+            error(
+                &field("diameter"),
+                format!(
+                    "must be zero or positive and fit on the wall ({} m), got {}",
+                    hi - lo,
+                    sensor.diameter
+                ),
+            );
+        }
     }
 }

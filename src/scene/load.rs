@@ -1,6 +1,6 @@
 //! Reading a scene: RON parsing, `--set` overrides, and the sanity checks.
 
-use super::{Finding, Scene, SceneError, check, set_value};
+use super::{Finding, MotionSignal, Scene, SceneError, check, set_value};
 use std::path::Path;
 
 /// A scene read from its file, with the overrides applied.
@@ -20,11 +20,58 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScene, SceneError
     let origin = path.display().to_string();
     let text = std::fs::read_to_string(path)
         .map_err(|e| SceneError::new(&origin, format!("cannot read the scene: {e}")))?;
-    load_str(&text, &origin, overrides)
+    load_from(&text, &origin, overrides, path.parent())
 }
 
-/// As [`load`], for scene text already in memory; `origin` names it in errors.
+/// As [`load`], for scene text already in memory; `origin` names it in errors, and a
+/// relative motion file is taken from the current folder (or is a shipped one).
 pub fn load_str(text: &str, origin: &str, overrides: &[String]) -> Result<LoadedScene, SceneError> {
+    load_from(text, origin, overrides, None)
+}
+
+/// Checks every motion table of `scene`: readable, well formed, and covering the run from
+/// t = 0 to `end_time`. The error names the table's file and line.
+pub fn check_motion_tables(scene: &Scene) -> Result<(), SceneError> {
+    let Some(motion) = &scene.motion else {
+        return Ok(());
+    };
+    let mut motion = motion.clone();
+    for (path, signal) in motion.signals_mut() {
+        let MotionSignal::Table {
+            file,
+            interpolation,
+            scale,
+        } = signal
+        else {
+            continue;
+        };
+        let table = crate::motion::MotionTable::read(Path::new(file), *scale, *interpolation)
+            .map_err(|e| {
+                let mut err = SceneError::new(file.as_str(), e.message).field(path);
+                err.line = e.line;
+                err
+            })?;
+        let (start, end) = table.span();
+        if start > 0.0 || end < scene.end_time {
+            return Err(SceneError::new(
+                file.as_str(),
+                format!(
+                    "covers t = {start} to {end} s, the run needs 0 to {} s",
+                    scene.end_time
+                ),
+            )
+            .field(path));
+        }
+    }
+    Ok(())
+}
+
+fn load_from(
+    text: &str,
+    origin: &str,
+    overrides: &[String],
+    folder: Option<&Path>,
+) -> Result<LoadedScene, SceneError> {
     parse(text, origin)?;
     let mut text = text.to_string();
     for arg in overrides {
@@ -50,11 +97,21 @@ pub fn load_str(text: &str, origin: &str, overrides: &[String]) -> Result<Loaded
         })?;
         text = new_text;
     }
-    let scene = parse(&text, origin)?;
+    let mut scene = parse(&text, origin)?;
     let findings = check(&scene);
     if let Some(error) = findings.iter().find(|f| f.is_error()) {
         return Err(error.to_error(origin, &text, overrides));
     }
+    if let (Some(folder), Some(motion)) = (folder, scene.motion.as_mut()) {
+        for (_, signal) in motion.signals_mut() {
+            if let MotionSignal::Table { file, .. } = signal
+                && Path::new(file).is_relative()
+            {
+                *file = folder.join(&*file).display().to_string();
+            }
+        }
+    }
+    check_motion_tables(&scene)?;
     Ok(LoadedScene {
         scene,
         text,

@@ -17,7 +17,7 @@ mod text;
 pub use bundled::{BUNDLED, bundled};
 pub use check::{Finding, MAX_ITEMS, Severity, check, lattice_neighbour_counts};
 pub use error::SceneError;
-pub use load::{LoadedScene, load, load_str};
+pub use load::{LoadedScene, check_motion_tables, load, load_str};
 pub use text::{Location, locate, set_value};
 
 use serde::{Deserialize, Serialize};
@@ -41,6 +41,14 @@ pub struct Scene {
     /// Free-surface elevation probes.
     #[serde(default)]
     pub probes: Vec<ProbeSpec>,
+    /// Pressure sensors on the walls, each logged on `/sensors/<name>`
+    /// (`systems/pressure_sensors.rs`).
+    #[serde(default)]
+    pub sensors: Vec<SensorSpec>,
+    /// Log the fluid's force on each wall, on the whole tank and its moment about the pivot
+    /// on `/loads` (`systems/wall_loads.rs`).
+    #[serde(default)]
+    pub loads: bool,
     /// Output settings.
     #[serde(default)]
     pub output: OutputSpec,
@@ -98,10 +106,11 @@ pub enum FluidBody {
 }
 
 /// Prescribed tank motion.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum Motion {
-    /// Horizontal sway x_T(t) = A sin(ωt + φ).
+    /// Horizontal sway x_T(t) = A sin(ωt + φ) (the paper's; the same as `Rigid` with a
+    /// harmonic `surge` alone).
     Sway {
         /// Amplitude A \[m\].
         amplitude: f64,
@@ -111,6 +120,153 @@ pub enum Motion {
         #[serde(default)]
         phase: f64,
     },
+    /// Any planar rigid motion: the pivot translates by (surge, heave) and the tank turns
+    /// about it by the roll angle (counter-clockwise positive, seen with x to the right and
+    /// z up: a positive roll lowers the left wall). A degree of freedom left `None` stays 0.
+    Rigid {
+        /// The pivot, a point fixed in the tank, in tank coordinates (x from the tank's
+        /// centre, z from its bottom) \[m\]; default the centre of the bottom.
+        #[serde(default)]
+        pivot: (f64, f64),
+        /// Horizontal displacement of the pivot \[m\].
+        #[serde(default)]
+        surge: Option<MotionSignal>,
+        /// Vertical displacement of the pivot \[m\].
+        #[serde(default)]
+        heave: Option<MotionSignal>,
+        /// Roll angle about the pivot \[rad\] (a table in degrees takes
+        /// `scale: 0.017453292519943295`).
+        #[serde(default)]
+        roll: Option<MotionSignal>,
+    },
+}
+
+/// One degree of freedom of a [`Motion::Rigid`] as a function of time (`src/motion.rs`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum MotionSignal {
+    /// Held at this value (a tank tilted at rest).
+    Constant(f64),
+    /// a sin(ωt + φ).
+    Harmonic {
+        /// Amplitude a (m, or rad for roll).
+        amplitude: f64,
+        /// Angular frequency ω [rad/s].
+        frequency: f64,
+        /// Phase φ \[rad\].
+        #[serde(default)]
+        phase: f64,
+    },
+    /// Recorded samples: a CSV file of `time, value` rows (header and `#` comments
+    /// allowed), sorted in time, covering the run; a relative path is taken from the scene
+    /// file's folder.
+    Table {
+        /// The CSV file.
+        file: String,
+        /// How values between the samples follow.
+        #[serde(default)]
+        interpolation: Interpolation,
+        /// Each value is multiplied by this (e.g. degrees to radians); default 1.
+        #[serde(default = "default_scale")]
+        scale: f64,
+    },
+}
+
+fn default_scale() -> f64 {
+    1.0
+}
+
+/// Interpolation between a motion table's samples (`src/motion.rs`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Interpolation {
+    /// Natural cubic spline: continuous acceleration.
+    #[default]
+    Cubic,
+    /// Straight lines; velocity and acceleration from central differences at the samples.
+    Linear,
+}
+
+impl Motion {
+    /// The (surge, heave, roll) signals and the pivot of this motion: `Sway` is a harmonic
+    /// surge about the bottom's centre.
+    pub fn rigid(&self) -> RigidMotionSpec<'_> {
+        match self {
+            Self::Sway {
+                amplitude,
+                frequency,
+                phase,
+            } => RigidMotionSpec {
+                pivot: (0.0, 0.0),
+                surge: Some(std::borrow::Cow::Owned(MotionSignal::Harmonic {
+                    amplitude: *amplitude,
+                    frequency: *frequency,
+                    phase: *phase,
+                })),
+                heave: None,
+                roll: None,
+            },
+            Self::Rigid {
+                pivot,
+                surge,
+                heave,
+                roll,
+            } => RigidMotionSpec {
+                pivot: *pivot,
+                surge: surge.as_ref().map(std::borrow::Cow::Borrowed),
+                heave: heave.as_ref().map(std::borrow::Cow::Borrowed),
+                roll: roll.as_ref().map(std::borrow::Cow::Borrowed),
+            },
+        }
+    }
+
+    /// Every signal of the motion with its field path (`motion.surge`, ...), for checks.
+    pub fn signals_mut(&mut self) -> Vec<(&'static str, &mut MotionSignal)> {
+        match self {
+            Self::Sway { .. } => Vec::new(),
+            Self::Rigid {
+                surge, heave, roll, ..
+            } => [
+                ("motion.surge", surge),
+                ("motion.heave", heave),
+                ("motion.roll", roll),
+            ]
+            .into_iter()
+            .filter_map(|(path, s)| s.as_mut().map(|s| (path, s)))
+            .collect(),
+        }
+    }
+}
+
+/// A motion as pivot and signals (see [`Motion::rigid`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RigidMotionSpec<'a> {
+    /// Pivot in tank coordinates \[m\].
+    pub pivot: (f64, f64),
+    /// Surge of the pivot.
+    pub surge: Option<std::borrow::Cow<'a, MotionSignal>>,
+    /// Heave of the pivot.
+    pub heave: Option<std::borrow::Cow<'a, MotionSignal>>,
+    /// Roll about the pivot.
+    pub roll: Option<std::borrow::Cow<'a, MotionSignal>>,
+}
+
+impl MotionSignal {
+    /// The largest |value|, |rate| and |second derivative| of a harmonic or constant
+    /// signal, for the scene's sanity warnings; `None` for a table (known once read).
+    pub fn peaks(&self) -> Option<[f64; 3]> {
+        match *self {
+            Self::Constant(v) => Some([v.abs(), 0.0, 0.0]),
+            Self::Harmonic {
+                amplitude,
+                frequency,
+                ..
+            } => {
+                let (a, w) = (amplitude.abs(), frequency.abs());
+                Some([a, a * w, a * w * w])
+            }
+            Self::Table { .. } => None,
+        }
+    }
 }
 
 /// The numerical scheme. Optional blocks switch systems on; `None` leaves them out.
@@ -328,6 +484,45 @@ fn default_surface_offset() -> f64 {
     0.5
 }
 
+/// A wall of the tank.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Wall {
+    /// The side wall at x = −L/2.
+    Left,
+    /// The side wall at x = +L/2.
+    Right,
+    /// The bottom, z = 0.
+    Bottom,
+    /// The roof, z = H.
+    Roof,
+}
+
+/// A pressure sensor flush with a wall.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorSpec {
+    /// Name; the sensor is logged on `/sensors/<name>`.
+    pub name: String,
+    /// The wall it sits on.
+    pub wall: Wall,
+    /// Where along the wall its centre is \[m\]: the height above the bottom on a side
+    /// wall, x (tank centre 0) on the bottom or the roof.
+    pub position: f64,
+    /// Diameter of its face \[m\]: the reading averages the pressure over it (0: a point).
+    #[serde(default)]
+    pub diameter: f64,
+}
+
+/// How often the sensors and the loads are logged.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum LoadRate {
+    /// With every output frame (`output.rate`).
+    #[default]
+    Output,
+    /// After every time step: impacts last milliseconds.
+    EveryStep,
+}
+
 /// Output settings.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -341,6 +536,9 @@ pub struct OutputSpec {
     /// Finish the MCAP chunk every N outputs, so a killed run loses at most N frames.
     #[serde(default = "default_flush_every")]
     pub flush_every: u32,
+    /// How often `/sensors/<name>` and `/loads` are logged.
+    #[serde(default)]
+    pub load_rate: LoadRate,
 }
 
 fn default_rate() -> f64 {
@@ -359,6 +557,7 @@ impl Default for OutputSpec {
             rate: default_rate(),
             particle_every: 1,
             flush_every: default_flush_every(),
+            load_rate: LoadRate::Output,
         }
     }
 }

@@ -33,7 +33,7 @@ fn sway(scene: &mut Scene) -> (&mut f64, &mut f64) {
             frequency,
             ..
         }) => (amplitude, frequency),
-        None => panic!("the stability variants sway"),
+        _ => panic!("the stability variants sway"),
     }
 }
 
