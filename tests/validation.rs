@@ -120,6 +120,11 @@ fn linear_sway_w2500() {
 }
 
 #[test]
+fn linear_roll_w2500() {
+    check("linear_roll_w2500");
+}
+
+#[test]
 fn dam_break_front() {
     check("dam_break_front");
 }

@@ -2,7 +2,7 @@
 //! from them, so they run from any directory and always match the files.
 
 /// (file name, text) of every shipped scene.
-pub const BUNDLED: [(&str, &str); 8] = [
+pub const BUNDLED: [(&str, &str); 10] = [
     ("case1.ron", include_str!("../../scenes/case1.ron")),
     ("case2.ron", include_str!("../../scenes/case2.ron")),
     ("dam_break.ron", include_str!("../../scenes/dam_break.ron")),
@@ -20,6 +20,14 @@ pub const BUNDLED: [(&str, &str); 8] = [
         include_str!("../../scenes/linear_sway.ron"),
     ),
     ("bouscasse.ron", include_str!("../../scenes/bouscasse.ron")),
+    (
+        "linear_roll.ron",
+        include_str!("../../scenes/linear_roll.ron"),
+    ),
+    (
+        "spheric10_lateral.ron",
+        include_str!("../../scenes/spheric10_lateral.ron"),
+    ),
 ];
 
 /// A shipped scene by file name, parsed and checked, with `PATH=VALUE` overrides applied.

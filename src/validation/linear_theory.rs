@@ -1,5 +1,5 @@
 //! Linear potential-flow sloshing in a 2-D rectangular tank: natural frequencies (the
-//! paper's Eq. 12) and the forced sway response, the references of the free-decay and
+//! paper's Eq. 12) and the forced sway and roll responses, the references of the free-decay and
 //! linear-sway cases (`../shared/reference/README.md`; Faltinsen & Timokha 2009, ch. 4–5).
 //!
 //! Tank frame, walls at x = ∓L/2, s = x + L/2 the distance from the left wall, tank
@@ -55,13 +55,55 @@ impl RectangularTank {
         start: Start,
         odd_modes: u32,
     ) -> f64 {
+        self.forced_elevation(s, t, omega, start, odd_modes, |_| amplitude)
+    }
+
+    /// Elevation ζ(s, t) (along the tank's axes, above the still level) for roll
+    /// θ(t) = θ₀ sin ωt about a pivot on the tank's centre line `pivot_height` above the
+    /// bottom, the fluid at rest in the tank at t = 0.
+    ///
+    /// With the absolute velocity potential split into the tank's rigid-body part (the
+    /// Stokes–Joukowski potential of the rectangle) and the sloshing modes, each odd mode
+    /// obeys β̈_n + ω_n² β_n = K_n [ẍ + gθ + θ̈ S_n], S_n = z_P + (2/k_n) tanh(k_n D/2), z_P
+    /// the pivot's height above the still surface (Faltinsen & Timokha 2009, ch. 5, for
+    /// the rectangle). A harmonic roll is so, mode by mode, a sway of amplitude
+    /// A_n = θ₀ (S_n − g/ω²).
+    pub fn roll_elevation(
+        &self,
+        s: f64,
+        t: f64,
+        theta: f64,
+        omega: f64,
+        pivot_height: f64,
+        odd_modes: u32,
+    ) -> f64 {
+        let z_pivot = pivot_height - self.depth;
+        let g = self.gravity;
+        self.forced_elevation(s, t, omega, Start::RestInTank, odd_modes, |n| {
+            let k = self.wavenumber(n);
+            let s_n = z_pivot + 2.0 / k * (0.5 * k * self.depth).tanh();
+            theta * (s_n - g / (omega * omega))
+        })
+    }
+
+    /// Σ over the odd modes of the response to a modal forcing K_n ẍ_n with
+    /// ẍ_n = −A_n ω² sin ωt, A_n = `equivalent_amplitude(n)`.
+    fn forced_elevation(
+        &self,
+        s: f64,
+        t: f64,
+        omega: f64,
+        start: Start,
+        odd_modes: u32,
+        equivalent_amplitude: impl Fn(u32) -> f64,
+    ) -> f64 {
         (0..odd_modes)
             .map(|j| {
                 let n = 2 * j + 1;
                 let k = self.wavenumber(n);
                 let wn = self.natural_frequency(n);
                 let gain = 4.0 / (f64::from(n) * PI) * (k * self.depth).tanh();
-                gain * amplitude * modal_response(omega, wn, t, start) * (k * s).cos()
+                gain * equivalent_amplitude(n) * modal_response(omega, wn, t, start) * (k * s).cos()
             })
             .sum()
     }
@@ -121,6 +163,40 @@ mod tests {
                 (got - expected).abs() < 0.02 * expected.abs(),
                 "{s}: {got} {expected}"
             );
+        }
+    }
+
+    #[test]
+    fn slow_roll_tilts_the_surface_level_in_the_world() {
+        // As ω → 0 the fluid stays level in the world: in the tank's axes ζ = −θ x, whatever
+        // the pivot (the Euler term vanishes with ω²).
+        let (theta0, w) = (0.002, 0.05);
+        let t = 0.25 * 2.0 * PI / w; // θ = θ₀
+        for pivot in [0.0, 0.3, 1.0] {
+            for s in [0.1, 0.5, 1.2] {
+                let x = s - 0.5 * CASE1.length;
+                let expected = -theta0 * x;
+                let got = CASE1.roll_elevation(s, t, theta0, w, pivot, 400);
+                assert!(
+                    (got - expected).abs() < 0.02 * expected.abs(),
+                    "pivot {pivot}, s {s}: {got} {expected}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn roll_about_a_raised_pivot_adds_the_sway_of_the_pivot_offset() {
+        // Turning by θ about (0, z₀ + d) is turning about (0, z₀) and swaying by θ·d (to
+        // first order): the responses differ by the sway response of amplitude θ₀ d.
+        let (theta0, w, d) = (0.002, 3.1, 0.4);
+        for t in [0.7, 2.9] {
+            for s in [0.05, 0.6] {
+                let low = CASE1.roll_elevation(s, t, theta0, w, 0.1, 400);
+                let high = CASE1.roll_elevation(s, t, theta0, w, 0.1 + d, 400);
+                let sway = CASE1.sway_elevation(s, t, theta0 * d, w, Start::RestInTank, 400);
+                assert!((high - low - sway).abs() < 1e-12, "{t} {s}");
+            }
         }
     }
 

@@ -1,41 +1,49 @@
-//! Small-amplitude forced sway of the Case 1 tank (A = 2 mm): the probe against linear
-//! theory started the way the engine starts (fluid at rest relative to the tank).
+//! Small-amplitude forced sway (A = 2 mm) and roll (θ₀ = 0.002 rad about the bottom's
+//! centre) of the Case 1 tank: the probe against linear theory started the way the engine
+//! starts (fluid at rest relative to the tank).
 
 use super::{at_spacing, pairs, probe, steps_per_sample};
 use crate::plot::{Figure, Panel, Series};
-use crate::scene::{FluidBody, Motion, bundled};
+use crate::scene::{FluidBody, Motion, MotionSignal, bundled};
 use crate::validation::linear_theory::{RectangularTank, Start};
 use crate::validation::signal::rms;
 use crate::validation::{CaseRun, Level, Metric, Tolerance, run_scene};
 
 pub fn above_resonance(level: Level) -> CaseRun {
-    run(level, 3.488)
+    run(level, 3.488, Forcing::Sway)
 }
 
 pub fn below_resonance(level: Level) -> CaseRun {
-    run(level, 2.5)
+    run(level, 2.5, Forcing::Sway)
+}
+
+pub fn roll_below_resonance(level: Level) -> CaseRun {
+    run(level, 2.5, Forcing::Roll)
+}
+
+/// Which motion forces the tank.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Forcing {
+    /// `scenes/linear_sway.ron`: x_T = A sin ωt.
+    Sway,
+    /// `scenes/linear_roll.ron`: θ = θ₀ sin ωt about a pivot on the centre line.
+    Roll,
 }
 
 /// Odd modes summed: the series converges like 1/n² at the probe 5 cm from the wall.
 const MODES: u32 = 400;
 
-fn run(level: Level, omega: f64) -> CaseRun {
+fn run(level: Level, omega: f64, forcing: Forcing) -> CaseRun {
     let (spacing, end, tolerance) = match level {
         Level::Quick => (0.02, 4.0, 15.0),
         Level::Full => (0.01, 10.0, 3.0),
     };
-    let mut scene = bundled("linear_sway.ron", &[]);
-    at_spacing(&mut scene, spacing);
-    let Some(Motion::Sway {
-        amplitude,
-        ref mut frequency,
-        phase,
-    }) = scene.motion
-    else {
-        unreachable!("the linear sway scene sways")
+    let (file, name) = match forcing {
+        Forcing::Sway => ("linear_sway.ron", "sway"),
+        Forcing::Roll => ("linear_roll.ron", "roll"),
     };
-    *frequency = omega;
-    assert_eq!(phase, 0.0, "linear theory here is for x_T = A sin ωt");
+    let mut scene = bundled(file, &[]);
+    at_spacing(&mut scene, spacing);
     let FluidBody::Layer { depth, .. } = scene.fluid.body else {
         unreachable!("a layer")
     };
@@ -43,6 +51,46 @@ fn run(level: Level, omega: f64) -> CaseRun {
         length: scene.tank.length,
         depth,
         gravity: scene.scheme.gravity,
+    };
+    // The forced elevation at distance s from the left wall and time t, and the label of
+    // the motion's amplitude.
+    let (theory_at, amplitude): (Box<dyn Fn(f64, f64) -> f64>, String) = match scene.motion {
+        Some(Motion::Sway {
+            amplitude,
+            ref mut frequency,
+            phase,
+        }) => {
+            *frequency = omega;
+            assert_eq!(phase, 0.0, "linear theory here is for x_T = A sin ωt");
+            (
+                Box::new(move |s, t| {
+                    tank.sway_elevation(s, t, amplitude, omega, Start::RestInTank, MODES)
+                }),
+                format!("A = {amplitude} m"),
+            )
+        }
+        Some(Motion::Rigid {
+            pivot,
+            roll:
+                Some(MotionSignal::Harmonic {
+                    amplitude,
+                    ref mut frequency,
+                    phase,
+                }),
+            surge: None,
+            heave: None,
+        }) => {
+            *frequency = omega;
+            assert!(
+                phase == 0.0 && pivot.0 == 0.0,
+                "linear theory here is for θ = θ₀ sin ωt about the centre line"
+            );
+            (
+                Box::new(move |s, t| tank.roll_elevation(s, t, amplitude, omega, pivot.1, MODES)),
+                format!("θ₀ = {amplitude} rad"),
+            )
+        }
+        _ => unreachable!("the linear scenes sway or roll harmonically"),
     };
     let s = scene.probes[0].x + 0.5 * scene.tank.length;
     let every = steps_per_sample(&scene, 0.01);
@@ -52,7 +100,7 @@ fn run(level: Level, omega: f64) -> CaseRun {
             let ti = sim.clock().time;
             t.push(ti);
             sph.push(probe(sim, 0));
-            theory.push(tank.sway_elevation(s, ti, amplitude, omega, Start::RestInTank, MODES));
+            theory.push(theory_at(s, ti));
         }
     });
     let peak = theory.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -85,7 +133,7 @@ fn run(level: Level, omega: f64) -> CaseRun {
     let figure = Figure::single(
         Panel::new(
             format!(
-                "Linear sway, A = {amplitude} m, ω = {omega} rad/s (ω/ω₁ = {:.3}), Δx = {spacing} m",
+                "Linear {name}, {amplitude}, ω = {omega} rad/s (ω/ω₁ = {:.3}), Δx = {spacing} m",
                 omega / w1
             ),
             "t [s]",

@@ -43,6 +43,11 @@ pub fn all() -> Vec<Case> {
             run: linear_sway::below_resonance,
         },
         Case {
+            name: "linear_roll_w2500",
+            title: "Linear roll, Case 1 tank, θ₀ = 0.002 rad about the bottom's centre, ω = 2.5 rad/s: probe against linear theory",
+            run: linear_sway::roll_below_resonance,
+        },
+        Case {
             name: "dam_break_front",
             title: "Dam break, n² = 2: surge front against Martin & Moyce (1952)",
             run: dam_break::front,
