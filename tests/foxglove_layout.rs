@@ -1,6 +1,7 @@
 //! The shipped Foxglove layout is valid JSON, every panel it places is configured, and it
 //! shows the contract topics: particles coloured by pressure (turbo), the walls, every probe
-//! elevation of the paper scenes, the tank displacement and the statistics.
+//! elevation of the paper scenes, the tank displacement, the statistics, the SPHERIC scene's
+//! wall sensor and the loads.
 
 use serde_json::Value;
 
@@ -44,6 +45,11 @@ fn the_layout_shows_the_contract_topics() {
         .collect();
     assert!(plotted.contains(&"/tf.translation.x"));
     assert!(plotted.iter().any(|p| p.starts_with("/stats.")));
+    assert!(plotted.iter().any(|p| p.starts_with("/loads.")));
+    for sensor in common::scene("spheric10_lateral.ron", &[]).sensors {
+        let path = format!("/sensors/{}.pressure", sensor.name);
+        assert!(plotted.contains(&path.as_str()), "{path} not plotted");
+    }
     for scene in [
         "case1.ron",
         "case2.ron",

@@ -135,6 +135,11 @@ fn dam_break_pressure() {
 }
 
 #[test]
+fn spheric10_lateral() {
+    check("spheric10_lateral");
+}
+
+#[test]
 fn settled_level() {
     check("settled_level");
 }

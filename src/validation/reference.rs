@@ -1,5 +1,6 @@
 //! The reference data sets, compiled in: verbatim copies of the files in
-//! `../shared/reference/` (their `#` headers give source, licence and meaning), so that
+//! `../shared/reference/` (their `#` headers give source, licence and meaning) and of the
+//! SPHERIC Test 10 record (`reference/spheric-tc10/`, with its SOURCE.md), so that
 //! `slosh-ecs validate` runs anywhere.
 
 /// A parsed reference CSV: its `#` header lines skipped, one row of column names, numbers.
@@ -73,6 +74,39 @@ pub fn bouscasse_series5() -> Table {
     ))
 }
 
+/// SPHERIC Test 10, lateral impact, water, 18 % fill, at 1 kHz (`reference/spheric-tc10/`,
+/// its SOURCE.md): time \[s\], sensor 1's pressure (the mean over each 1 ms) \[Pa\] and the
+/// smoothed roll angle \[deg\].
+pub struct Spheric10 {
+    /// Time of each 1 ms block's start \[s\].
+    pub time: Vec<f64>,
+    /// Sensor 1's pressure, the block's mean, as recorded (not zeroed) \[Pa\].
+    pub pressure: Vec<f64>,
+    /// The spline-smoothed roll angle \[deg\].
+    pub roll_deg: Vec<f64>,
+}
+
+/// Reads the tab-separated record (a header line, then 7 columns: time, pressure mean
+/// \[mbar\], smoothed angle, velocity, acceleration, raw angle, pressure max).
+pub fn spheric10_lateral_water() -> Spheric10 {
+    let text = include_str!("reference/spheric-tc10/lateral_water_1kHz.txt");
+    let mut data = Spheric10 {
+        time: Vec::new(),
+        pressure: Vec::new(),
+        roll_deg: Vec::new(),
+    };
+    for line in text.lines().skip(1) {
+        let v: Vec<f64> = line
+            .split('\t')
+            .map(|x| x.trim().parse().expect("SPHERIC record value"))
+            .collect();
+        data.time.push(v[0]);
+        data.pressure.push(100.0 * v[1]);
+        data.roll_deg.push(v[2]);
+    }
+    data
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -88,5 +122,23 @@ mod tests {
         let b = bouscasse_series5();
         assert_eq!(b.columns, ["t_over_T", "eta_m"]);
         assert!(b.rows.iter().all(|r| r.len() == 2));
+        let s = spheric10_lateral_water();
+        assert_eq!(s.time.len(), 8350);
+        assert_eq!((s.time[0], s.time[8349]), (0.0, 8.349));
+        assert!(s.roll_deg.iter().all(|a| a.abs() < 4.1));
+    }
+
+    #[test]
+    fn the_shipped_spheric_roll_table_is_the_records_smoothed_angle() {
+        let record = spheric10_lateral_water();
+        let table = crate::motion::MotionTable::parse(
+            include_str!("../../scenes/motions/spheric10_lateral_roll.csv"),
+            1.0,
+            crate::scene::Interpolation::Linear,
+        )
+        .unwrap();
+        for k in [0, 572, 4000, 8349] {
+            assert_eq!(table.at(record.time[k])[0], record.roll_deg[k]);
+        }
     }
 }

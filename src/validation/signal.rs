@@ -1,5 +1,5 @@
 //! Signal processing for sampled time series: zero crossings, frequency, decay per period,
-//! interpolation and error norms. Samples need not be evenly spaced unless a function says so.
+//! interpolation, resampling, Gaussian smoothing and error norms. Samples need not be evenly spaced unless a function says so.
 
 /// Arithmetic mean (0 for an empty slice).
 pub fn mean(x: &[f64]) -> f64 {
@@ -98,9 +98,79 @@ pub fn rms_difference(
     rms(&d)
 }
 
+/// The series (t, x) resampled every `dt` from t = 0 to its last time by linear
+/// interpolation: (times, values).
+pub fn resample(t: &[f64], x: &[f64], dt: f64) -> (Vec<f64>, Vec<f64>) {
+    let end = t.last().copied().unwrap_or(0.0);
+    let times: Vec<f64> = (0..=(end / dt + 1e-9) as usize)
+        .map(|k| k as f64 * dt)
+        .collect();
+    let mut values = Vec::with_capacity(times.len());
+    let mut k = 0;
+    for &at in &times {
+        while k + 1 < t.len() && t[k + 1] < at {
+            k += 1;
+        }
+        values.push(if k + 1 < t.len() && t[k] < at {
+            let f = (at - t[k]) / (t[k + 1] - t[k]);
+            x[k] + f * (x[k + 1] - x[k])
+        } else if at <= t[0] {
+            x[0]
+        } else {
+            x[k.min(x.len() - 1)]
+        });
+    }
+    (times, values)
+}
+
+/// Gaussian smoothing of evenly spaced samples (spacing `dt`) with standard deviation
+/// `sigma`, the kernel cut at ±3σ and renormalised where it runs past the ends.
+pub fn gaussian_smooth(x: &[f64], dt: f64, sigma: f64) -> Vec<f64> {
+    let half = (3.0 * sigma / dt).ceil() as isize;
+    let weights: Vec<f64> = (-half..=half)
+        .map(|k| (-0.5 * (k as f64 * dt / sigma).powi(2)).exp())
+        .collect();
+    let n = x.len() as isize;
+    (0..n)
+        .map(|i| {
+            let (mut sum, mut norm) = (0.0, 0.0);
+            for (w, k) in weights.iter().zip(-half..=half) {
+                let j = i + k;
+                if (0..n).contains(&j) {
+                    sum += w * x[j as usize];
+                    norm += w;
+                }
+            }
+            sum / norm
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn gaussian_smoothing_keeps_a_line_and_the_area_of_a_pulse() {
+        let line: Vec<f64> = (0..200).map(|k| 2.0 + 0.1 * k as f64).collect();
+        let smooth = gaussian_smooth(&line, 1e-3, 5e-3);
+        assert!((smooth[100] - line[100]).abs() < 1e-12);
+        let mut pulse = vec![0.0; 400];
+        pulse[200] = 1.0;
+        let smooth = gaussian_smooth(&pulse, 1e-3, 10e-3);
+        assert!((smooth.iter().sum::<f64>() - 1.0).abs() < 1e-3);
+        // The peak of a unit impulse smoothed with σ is dt/(σ√(2π)).
+        let peak = 1e-3 / (10e-3 * (2.0 * std::f64::consts::PI).sqrt());
+        assert!((smooth[200] / peak - 1.0).abs() < 0.01, "{}", smooth[200]);
+    }
+
+    #[test]
+    fn resampling_interpolates_between_uneven_samples() {
+        let (t, x) = resample(&[0.0, 0.3, 1.0], &[0.0, 3.0, 10.0], 0.1);
+        assert_eq!(t.len(), 11);
+        assert!((x[2] - 2.0).abs() < 1e-12 && (x[5] - 5.0).abs() < 1e-12);
+        assert!((x[10] - 10.0).abs() < 1e-12);
+    }
 
     fn sampled(f: impl Fn(f64) -> f64, end: f64, dt: f64) -> (Vec<f64>, Vec<f64>) {
         let t: Vec<f64> = (0..=(end / dt) as usize).map(|k| k as f64 * dt).collect();

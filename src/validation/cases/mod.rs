@@ -7,6 +7,7 @@ mod hydrostatic;
 mod linear_sway;
 pub mod settled_level;
 mod shallow_sway;
+mod spheric10;
 mod sway_sloshing;
 
 use super::Case;
@@ -56,6 +57,11 @@ pub fn all() -> Vec<Case> {
             name: "dam_break_pressure",
             title: "Dam break, H = 0.3 m: pressure at sensor 1 against Lobovsky et al. (2014)",
             run: dam_break::pressure,
+        },
+        Case {
+            name: "spheric10_lateral",
+            title: "SPHERIC Test 10, lateral impact, water 18 %: recorded roll, sensor 1 against the record, four impacts",
+            run: spheric10::lateral,
         },
         Case {
             name: "settled_level",
