@@ -17,6 +17,7 @@
 //! | `predictor_corrector.rs` | [`PredictorCorrectorPlugin`] | `StepSet::Predict`, `Correct`       | always             |
 //! | `free_surface.rs`        | [`FreeSurfacePlugin`]      | `StepSet::FreeSurface`                | `free_surface`     |
 //! | `density_correction.rs`  | [`ShepardFilterPlugin`]    | `StepSet::DensityCorrection`          | `density_correction` |
+//! | `density_diffusion.rs`   | [`DensityDiffusionPlugin`] | `EvalSet::Rates`                      | `density_diffusion` |
 //! | `vxsph.rs`               | [`VxsphPlugin`]            | `StepSet::VelocitySmoothing`          | `vxsph`            |
 //! | `apd.rs`                 | [`ApdPlugin`]              | `StepSet::Shifting` (and `FreeSurface`, `pass: WithFreeSurface`) | `shifting` |
 //! | `elevation_probe.rs`     | [`ElevationProbePlugin`]   | `StepSet::Probes`                     | `probes` not empty |
@@ -27,6 +28,7 @@ pub mod apd;
 pub mod body_force;
 pub mod continuity_momentum;
 pub mod density_correction;
+pub mod density_diffusion;
 pub mod elevation_probe;
 pub mod equation_of_state;
 pub mod free_slip_walls;
@@ -42,6 +44,7 @@ pub use apd::ApdPlugin;
 pub use body_force::BodyForcePlugin;
 pub use continuity_momentum::ContinuityMomentumPlugin;
 pub use density_correction::ShepardFilterPlugin;
+pub use density_diffusion::DensityDiffusionPlugin;
 pub use elevation_probe::ElevationProbePlugin;
 pub use equation_of_state::TaitEquationOfStatePlugin;
 pub use free_slip_walls::FreeSlipWallsPlugin;
@@ -86,6 +89,11 @@ pub fn plugins_for(scene: &Scene) -> Vec<Box<dyn Plugin>> {
         plugins.push(Box::new(FreeSurfacePlugin {
             neighbour_threshold: fs.neighbour_threshold,
             pressure: fs.pressure,
+        }));
+    }
+    if let Some(d) = s.density_diffusion {
+        plugins.push(Box::new(DensityDiffusionPlugin {
+            delta: d.delta as Real,
         }));
     }
     if let Some(DensityCorrection::Shepard { every }) = s.density_correction {

@@ -48,6 +48,9 @@ pub struct BenchArgs {
     /// Override a scene field, as for a run.
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
+    /// A scheme file replacing fields of the scene's scheme, as for a run.
+    #[arg(long, value_name = "FILE")]
+    pub scheme: Option<PathBuf>,
     /// Start from a checkpoint written by a run of the same scene and overrides
     /// (`slosh-ecs run --checkpoint-every`), e.g. to time developed flow without a long
     /// warm-up; the warm-up steps then follow the checkpoint. Not with `--scale`.
@@ -124,7 +127,8 @@ fn prepare(
     if !(args.scale.is_finite() && args.scale > 0.0) {
         return Err(bad(format!("--scale {}: must be positive", args.scale)));
     }
-    let (mut scene, text) = load_scene(&args.scene, &args.set, None).map_err(bad)?;
+    let (mut scene, text) =
+        load_scene(&args.scene, args.scheme.as_deref(), &args.set, None).map_err(bad)?;
     if let Some(path) = &args.resume
         && args.scale != 1.0
     {

@@ -72,6 +72,16 @@ pub enum Command {
     },
 }
 
+/// Reads the `--scheme` file of `validate` or `study` and has every shipped scene use it;
+/// the error is the one-line message for exit code 2.
+fn use_scheme_file(path: Option<&std::path::Path>) -> Result<(), String> {
+    let scheme = path
+        .map(crate::scene::SchemeFile::read)
+        .transpose()
+        .map_err(|e| e.to_string())?;
+    crate::scene::use_scheme_for_bundled(scheme).map_err(|e| e.to_string())
+}
+
 /// What `validate` and `study` share before they run: the output folder (created), the
 /// worker pool and the level. An error is the one-line message for exit code 2.
 fn batch_setup(

@@ -34,6 +34,10 @@ pub struct RunArgs {
     /// `--set probes[0].x=-0.8`. Values are RON. Repeatable; applied in order.
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
+    /// A scheme file (e.g. scenes/schemes/low_dissipation.ron) whose fields replace those
+    /// of the scene's `scheme` block; `--set scheme....` applies after it.
+    #[arg(long, value_name = "FILE")]
+    pub scheme: Option<PathBuf>,
     /// Do not show the progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -55,10 +59,15 @@ pub struct RunArgs {
 /// failure.
 pub fn load_scene(
     path: &Path,
+    scheme: Option<&Path>,
     set: &[String],
     duration: Option<f64>,
 ) -> Result<(Scene, String), String> {
-    let loaded = scene::load(path, set).map_err(|e| e.to_string())?;
+    let scheme = scheme
+        .map(scene::SchemeFile::read)
+        .transpose()
+        .map_err(|e| e.to_string())?;
+    let loaded = scene::load_with_scheme(path, scheme.as_ref(), set).map_err(|e| e.to_string())?;
     for w in &loaded.warnings {
         eprintln!("{}: {w}", path.display());
     }
@@ -100,7 +109,8 @@ pub fn run(args: &RunArgs) -> i32 {
 
 fn run_in_pool(args: &RunArgs, threads: usize) -> i32 {
     let scene_path = args.scene.clone().expect("clap requires the scene");
-    let (scene, text) = match load_scene(&scene_path, &args.set, args.duration) {
+    let scheme = args.scheme.as_deref();
+    let (scene, text) = match load_scene(&scene_path, scheme, &args.set, args.duration) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: {e}");
@@ -134,7 +144,11 @@ fn run_in_pool(args: &RunArgs, threads: usize) -> i32 {
         PathBuf::from("out").join(name)
     });
     let mut sim = Simulation::from_scene(&scene);
-    let metadata = run_metadata(&scene_path, &text, &scene, &sim, threads);
+    let mut metadata = run_metadata(&scene_path, &text, &scene, &sim, threads);
+    if let Some(file) = &args.scheme {
+        // The scene text above already holds the file's fields.
+        metadata.insert("scheme_file".into(), file.display().to_string());
+    }
     match McapOutputPlugin::create_with_live(&out_path, metadata, args.live.as_deref()) {
         Ok(plugin) => {
             if let Some(addr) = &args.live {

@@ -28,10 +28,18 @@ pub struct StudyArgs {
     /// Worker threads [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
+    /// A scheme file whose fields replace those of every case's scene (e.g.
+    /// scenes/schemes/low_dissipation.ron); the report's commands name it.
+    #[arg(long, value_name = "FILE")]
+    pub scheme: Option<PathBuf>,
 }
 
 /// Runs a study; returns the exit code (0 done, 2 bad arguments or unwritable output).
 pub fn study(args: &StudyArgs) -> i32 {
+    if let Err(e) = super::use_scheme_file(args.scheme.as_deref()) {
+        eprintln!("error: {e}");
+        return 2;
+    }
     let (pool, level) = match super::batch_setup(&args.out, args.threads, args.quick) {
         Ok(s) => s,
         Err(e) => {

@@ -30,6 +30,10 @@ pub struct ValidateArgs {
     /// Worker threads [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
+    /// A scheme file whose fields replace those of every case's scene (e.g.
+    /// scenes/schemes/low_dissipation.ron); the report's commands name it.
+    #[arg(long, value_name = "FILE")]
+    pub scheme: Option<PathBuf>,
     /// Cases run at once, each on `threads / jobs` workers (at least one).
     #[arg(long, default_value_t = 1)]
     pub jobs: usize,
@@ -52,6 +56,10 @@ pub fn validate(args: &ValidateArgs) -> i32 {
             println!("{:<20} {}", c.name, c.title);
         }
         return 0;
+    }
+    if let Err(e) = super::use_scheme_file(args.scheme.as_deref()) {
+        eprintln!("error: {e}");
+        return 2;
     }
     let (pool, level) = match super::batch_setup(&args.out, args.threads, args.quick) {
         Ok(s) => s,

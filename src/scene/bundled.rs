@@ -30,15 +30,47 @@ pub const BUNDLED: [(&str, &str); 10] = [
     ),
 ];
 
-/// A shipped scene by file name, parsed and checked, with `PATH=VALUE` overrides applied.
-/// Panics on an unknown name or a bad override: both are programming errors of the caller
-/// (the shipped scenes themselves are tested).
+/// The scheme file that [`bundled`] applies to every shipped scene (`validate --scheme`,
+/// `study --scheme`): one per process, as the command line sets it.
+static BUNDLED_SCHEME: std::sync::RwLock<Option<super::SchemeFile>> = std::sync::RwLock::new(None);
+
+/// Makes [`bundled`] apply `scheme` to every shipped scene from now on (`None`: the scenes'
+/// own schemes). Checks first that it applies to each of them: the error names the scheme
+/// file, the field and the scene it does not fit.
+pub fn use_scheme_for_bundled(scheme: Option<super::SchemeFile>) -> Result<(), super::SceneError> {
+    if let Some(scheme) = &scheme {
+        for (name, text) in BUNDLED {
+            super::load_str_with_scheme(text, &format!("scenes/{name}"), Some(scheme), &[])
+                .map_err(|mut e| {
+                    e.message = format!("{} (in scenes/{name})", e.message);
+                    e
+                })?;
+        }
+    }
+    *BUNDLED_SCHEME.write().unwrap_or_else(|e| e.into_inner()) = scheme;
+    Ok(())
+}
+
+/// The file of the scheme [`bundled`] applies, as named on the command line, if any.
+pub fn bundled_scheme() -> Option<String> {
+    BUNDLED_SCHEME
+        .read()
+        .unwrap_or_else(|e| e.into_inner())
+        .as_ref()
+        .map(|s| s.origin.clone())
+}
+
+/// A shipped scene by file name, parsed and checked, with the scheme file of
+/// [`use_scheme_for_bundled`] and the `PATH=VALUE` overrides applied. Panics on an unknown
+/// name or a bad override: both are programming errors of the caller (the shipped scenes
+/// themselves are tested).
 pub fn bundled(name: &str, overrides: &[String]) -> super::Scene {
     let (_, text) = BUNDLED
         .iter()
         .find(|(n, _)| *n == name)
         .unwrap_or_else(|| panic!("no shipped scene {name}"));
-    super::load_str(text, &format!("scenes/{name}"), overrides)
+    let scheme = BUNDLED_SCHEME.read().unwrap_or_else(|e| e.into_inner());
+    super::load_str_with_scheme(text, &format!("scenes/{name}"), scheme.as_ref(), overrides)
         .unwrap_or_else(|e| panic!("{e}"))
         .scene
 }

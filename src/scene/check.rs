@@ -269,6 +269,14 @@ pub fn check(scene: &Scene) -> Vec<Finding> {
             format!("must be in [0, 1], got {}", v.epsilon),
         );
     }
+    if let Some(d) = s.density_diffusion
+        && !(d.delta.is_finite() && (0.0..=1.0).contains(&d.delta))
+    {
+        error(
+            "scheme.density_diffusion.delta",
+            format!("must be in [0, 1] (0.1 is usual), got {}", d.delta),
+        );
+    }
     if let Some(sh) = s.shifting {
         if !(sh.beta.is_finite() && sh.beta >= 0.0) {
             error(

@@ -1,6 +1,6 @@
 //! Reading a scene: RON parsing, `--set` overrides, and the sanity checks.
 
-use super::{Finding, MotionSignal, Scene, SceneError, check, set_value};
+use super::{Finding, MotionSignal, Scene, SceneError, SchemeFile, check, set_value};
 use std::path::Path;
 
 /// A scene read from its file, with the overrides applied.
@@ -17,16 +17,36 @@ pub struct LoadedScene {
 /// Reads `path`, applies each `PATH=VALUE` override in order, parses and checks the scene.
 /// The first problem found is the error: file (or the override), line, column, field.
 pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScene, SceneError> {
+    load_with_scheme(path, None, overrides)
+}
+
+/// As [`load`], with the fields of a scheme file (`--scheme FILE`) replacing the scene's
+/// before the overrides apply. An error in a field the scheme file set names that file.
+pub fn load_with_scheme(
+    path: &Path,
+    scheme: Option<&SchemeFile>,
+    overrides: &[String],
+) -> Result<LoadedScene, SceneError> {
     let origin = path.display().to_string();
     let text = std::fs::read_to_string(path)
         .map_err(|e| SceneError::new(&origin, format!("cannot read the scene: {e}")))?;
-    load_from(&text, &origin, overrides, path.parent())
+    load_from(&text, &origin, scheme, overrides, path.parent())
 }
 
 /// As [`load`], for scene text already in memory; `origin` names it in errors, and a
 /// relative motion file is taken from the current folder (or is a shipped one).
 pub fn load_str(text: &str, origin: &str, overrides: &[String]) -> Result<LoadedScene, SceneError> {
-    load_from(text, origin, overrides, None)
+    load_from(text, origin, None, overrides, None)
+}
+
+/// As [`load_str`], with a scheme file as [`load_with_scheme`].
+pub fn load_str_with_scheme(
+    text: &str,
+    origin: &str,
+    scheme: Option<&SchemeFile>,
+    overrides: &[String],
+) -> Result<LoadedScene, SceneError> {
+    load_from(text, origin, scheme, overrides, None)
 }
 
 /// Checks every motion table of `scene`: readable, well formed, and covering the run from
@@ -69,11 +89,21 @@ pub fn check_motion_tables(scene: &Scene) -> Result<(), SceneError> {
 fn load_from(
     text: &str,
     origin: &str,
+    scheme: Option<&SchemeFile>,
     overrides: &[String],
     folder: Option<&Path>,
 ) -> Result<LoadedScene, SceneError> {
     parse(text, origin)?;
     let mut text = text.to_string();
+    if let Some(scheme) = scheme {
+        text = scheme.apply(&text)?;
+        parse(&text, origin).map_err(|e| {
+            match e.field.as_deref().and_then(|f| scheme.sets(f)) {
+                Some(name) => scheme.error_at(name, e.message),
+                None => e,
+            }
+        })?;
+    }
     for arg in overrides {
         let set_origin = format!("--set {arg}");
         let (path, value) = arg.split_once('=').ok_or_else(|| {
@@ -100,6 +130,18 @@ fn load_from(
     let mut scene = parse(&text, origin)?;
     let findings = check(&scene);
     if let Some(error) = findings.iter().find(|f| f.is_error()) {
+        let overridden = overrides.iter().any(|a| {
+            a.split_once('=')
+                .is_some_and(|(p, _)| p.trim() == error.field)
+        });
+        if let Some(name) = scheme.and_then(|s| s.sets(&error.field))
+            && !overridden
+        {
+            return Err(scheme
+                .expect("the scheme that sets the field")
+                .error_at(name, &error.message)
+                .field(&error.field));
+        }
         return Err(error.to_error(origin, &text, overrides));
     }
     if let (Some(folder), Some(motion)) = (folder, scene.motion.as_mut()) {

@@ -12,12 +12,16 @@ mod bundled;
 mod check;
 mod error;
 mod load;
+mod scheme_file;
 mod text;
 
-pub use bundled::{BUNDLED, bundled};
+pub use bundled::{BUNDLED, bundled, bundled_scheme, use_scheme_for_bundled};
 pub use check::{Finding, MAX_ITEMS, Severity, check, lattice_neighbour_counts};
 pub use error::SceneError;
-pub use load::{LoadedScene, check_motion_tables, load, load_str};
+pub use load::{
+    LoadedScene, check_motion_tables, load, load_str, load_str_with_scheme, load_with_scheme,
+};
+pub use scheme_file::SchemeFile;
 pub use text::{Location, locate, set_value};
 
 use serde::{Deserialize, Serialize};
@@ -299,6 +303,10 @@ pub struct Scheme {
     /// Periodic density re-initialisation; `None` for none.
     #[serde(default)]
     pub density_correction: Option<DensityCorrection>,
+    /// δ-SPH density diffusion in the continuity equation (`systems/density_diffusion.rs`);
+    /// `None` for none (the paper's scheme).
+    #[serde(default)]
+    pub density_diffusion: Option<DensityDiffusion>,
     /// VXSPH in the free-surface layer; `None` for none.
     #[serde(default)]
     pub vxsph: Option<Vxsph>,
@@ -381,6 +389,14 @@ pub enum DensityCorrection {
         /// Steps between two filters.
         every: u32,
     },
+}
+
+/// δ-SPH density diffusion (Molteni & Colagrossi 2009, Fourtakas et al. 2019's form).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DensityDiffusion {
+    /// δ (0.1 is the usual choice).
+    pub delta: f64,
 }
 
 /// Velocity-updated XSPH in the free-surface layer.

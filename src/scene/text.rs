@@ -307,6 +307,46 @@ fn find_element(toks: &[(Tok, Range<usize>)], index: usize) -> Option<(usize, us
     None
 }
 
+/// The fields of the outermost struct of `text`, `( name: value, ... )` (an optional
+/// struct name before the parenthesis), each with the byte range of its value, in order.
+pub fn top_level_fields(text: &str) -> Result<Vec<(String, Range<usize>)>, String> {
+    let toks = tokens(text);
+    let mut k = usize::from(toks.first().is_some_and(|t| t.0 == Tok::Ident));
+    if toks.get(k).map(|t| t.0) != Some(Tok::Open) || &text[toks[k].1.clone()] != "(" {
+        return Err("expected a struct `( field: value, ... )`".to_string());
+    }
+    k += 1;
+    let mut fields = Vec::new();
+    loop {
+        match toks.get(k) {
+            Some((Tok::Close, _)) if k + 1 == toks.len() => return Ok(fields),
+            Some((Tok::Ident, name)) if toks.get(k + 1).map(|t| t.0) == Some(Tok::Colon) => {
+                let name = text[name.clone()].to_string();
+                let start = k + 2;
+                let (mut end, mut depth) = (start, 0i32);
+                while let Some((tok, _)) = toks.get(end) {
+                    match tok {
+                        Tok::Open => depth += 1,
+                        Tok::Close if depth == 0 => break,
+                        Tok::Close => depth -= 1,
+                        Tok::Comma if depth == 0 => break,
+                        _ => {}
+                    }
+                    end += 1;
+                }
+                if end == start || end >= toks.len() {
+                    return Err(format!(
+                        "field `{name}` has no value or the struct is not closed"
+                    ));
+                }
+                fields.push((name, toks[start].1.start..toks[end - 1].1.end));
+                k = end + usize::from(toks[end].0 == Tok::Comma);
+            }
+            _ => return Err("expected `field: value` or the closing `)`".to_string()),
+        }
+    }
+}
+
 /// Returns `text` with the value at `path` replaced by `value` (inserted if the field is
 /// absent from its struct), and the byte range the new value occupies.
 pub fn set_value(text: &str, path: &str, value: &str) -> Result<(String, Range<usize>), String> {
@@ -333,6 +373,28 @@ pub fn set_value(text: &str, path: &str, value: &str) -> Result<(String, Range<u
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn top_level_fields_are_listed_with_their_value_ranges() {
+        let text =
+            "// a scheme\n(\n  viscosity: Some((alpha: 0.01, theta: 0.05)),\n  vxsph: None,\n)";
+        let fields = top_level_fields(text).unwrap();
+        let named: Vec<(&str, &str)> = fields
+            .iter()
+            .map(|(n, r)| (n.as_str(), &text[r.clone()]))
+            .collect();
+        assert_eq!(
+            named,
+            [
+                ("viscosity", "Some((alpha: 0.01, theta: 0.05))"),
+                ("vxsph", "None")
+            ]
+        );
+        assert!(top_level_fields("Scheme(a: 1)").is_ok());
+        assert!(top_level_fields("[1, 2]").is_err());
+        assert!(top_level_fields("(a: 1").is_err());
+        assert!(top_level_fields("(a 1)").is_err());
+    }
 
     const SCENE: &str = r#"Scene( // a comment (with a paren
         tank: (length: 1.73, height: 1.05),

@@ -93,7 +93,9 @@ pub fn number(v: f64) -> String {
 pub struct Metric {
     /// What is measured.
     pub name: String,
-    /// The measured value.
+    /// The measured value; NaN when it could not be measured (a run that failed before the
+    /// event), which JSON writes as `null` and reads back as NaN.
+    #[serde(deserialize_with = "number_or_null")]
     pub value: f64,
     /// Its unit ("%", "rad/s", "" for a ratio).
     pub unit: String,
@@ -101,6 +103,11 @@ pub struct Metric {
     pub tolerance: Tolerance,
     /// Where the tolerance comes from.
     pub basis: String,
+}
+
+/// A JSON number, or `null` (a non-finite value as serde_json writes it) as NaN.
+fn number_or_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 impl Metric {
@@ -219,7 +226,13 @@ pub fn run_case(case: &Case, level: Level, out_dir: &Path) -> CaseResult {
         metrics: run.metrics,
         wall_s,
         threads: rayon::current_num_threads(),
-        command: format!("slosh-ecs validate{quick} --only {}", case.name),
+        command: match crate::scene::bundled_scheme() {
+            Some(file) => format!(
+                "slosh-ecs validate{quick} --scheme {file} --only {}",
+                case.name
+            ),
+            None => format!("slosh-ecs validate{quick} --only {}", case.name),
+        },
         plot,
         notes,
         failure: run.failure.map(|d| d.to_string()),
@@ -239,6 +252,15 @@ mod tests {
         assert!(!Tolerance::Between(0.5, 1.5).admits(0.4));
         assert!(!Tolerance::AtMost(1.0).admits(f64::NAN));
         assert_eq!(Tolerance::Between(0.5, 1.5).describe(), "0.5 … 1.5");
+    }
+
+    #[test]
+    fn an_unmeasured_metric_survives_the_round_trip_through_json() {
+        let m = Metric::new("t", f64::NAN, "ms", Tolerance::AtMost(1.0), "b");
+        let json = serde_json::to_string(&m).unwrap();
+        assert!(json.contains("\"value\":null"), "{json}");
+        let back: Metric = serde_json::from_str(&json).unwrap();
+        assert!(back.value.is_nan() && !back.passed());
     }
 
     #[test]

@@ -1,0 +1,149 @@
+//! δ-SPH density diffusion against its formula summed over every pair by brute force, and
+//! its two properties: it smooths a density bump, and it leaves a fluid at rest in
+//! hydrostatic balance alone (Fourtakas et al. 2019's correction).
+
+use slosh_ecs::particles::ParticleStore;
+use slosh_ecs::prelude::*;
+use slosh_ecs::systems::continuity_momentum::continuity_momentum;
+use slosh_ecs::systems::density_diffusion::diffuse_density;
+
+mod common;
+
+/// Dρ/Dt just before and just after the diffusion, and the state it saw, in the first
+/// predictor evaluation.
+#[derive(Resource, Default)]
+struct Seen {
+    before: Vec<Real>,
+    after: Vec<Real>,
+    pos: Vec<Point>,
+    rho: Vec<Real>,
+    mass: Vec<Real>,
+    sound_speed: Vec<Real>,
+}
+
+fn before(store: Res<ParticleStore>, clock: Res<SimClock>, mut seen: ResMut<Seen>) {
+    if clock.step == 0 && clock.stage == Stage::Predictor {
+        seen.before = store.rates.iter().map(|r| r.drho).collect();
+        seen.pos.clone_from(&store.pos);
+        seen.rho.clone_from(&store.rho);
+        seen.mass.clone_from(&store.mass);
+        seen.sound_speed.clone_from(&store.sound_speed);
+    }
+}
+
+fn after(store: Res<ParticleStore>, clock: Res<SimClock>, mut seen: ResMut<Seen>) {
+    if clock.step == 0 && clock.stage == Stage::Predictor {
+        seen.after = store.rates.iter().map(|r| r.drho).collect();
+    }
+}
+
+/// A tank at rest with δ-SPH, its densities perturbed by `bump`; what the first predictor
+/// evaluation saw.
+fn first_evaluation(bump: impl Fn(Point) -> Real) -> (Seen, f64, f64) {
+    let scene = common::scene(
+        "hydrostatic.ron",
+        &[
+            "fluid.spacing=0.03",
+            "scheme.time_step=4.5e-4",
+            "scheme.density_diffusion=Some((delta: 0.1))",
+        ],
+    );
+    let mut sim = Simulation::from_scene(&scene);
+    sim.insert_resource(Seen::default());
+    sim.add_systems(
+        Evaluation,
+        (
+            before
+                .after(continuity_momentum)
+                .before(diffuse_density)
+                .in_set(EvalSet::Rates),
+            after.in_set(EvalSet::Last),
+        ),
+    );
+    sim.initialise().unwrap();
+    {
+        let mut q = sim.world.query::<(&Position, &mut Density)>();
+        for (p, mut rho) in q.iter_mut(&mut sim.world) {
+            rho.0 += bump(p.0);
+        }
+    }
+    sim.step().unwrap();
+    let fluid = *sim.world.resource::<slosh_ecs::fluid::Fluid>();
+    let seen = sim.world.remove_resource::<Seen>().unwrap();
+    (seen, wide(fluid.kernel.h()), wide(fluid.sound_speed))
+}
+
+#[test]
+fn the_diffusion_equals_its_formula_summed_over_every_pair() {
+    let (seen, h, c0) = first_evaluation(|p| (3.0 * (7.0 * p.x).sin() * (5.0 * p.y).cos()) as Real);
+    let kernel = QuinticKernel::new(h as Real);
+    let n = seen.pos.len();
+    let mut exact = vec![0.0f64; n];
+    for i in 0..n {
+        for j in 0..n {
+            let r_ij = seen.pos[i] - seen.pos[j];
+            let r = r_ij.length();
+            if i == j || r >= wide(kernel.support()) {
+                continue;
+            }
+            let grad = wide2(kernel.gradient(narrow2(r_ij), r as Real));
+            // ρⱼᵢᴴ = (ρᵢ/cᵢ²) f·(rⱼ − rᵢ), f = (0, −g).
+            let c_i = wide(seen.sound_speed[i]);
+            let hydrostatic = wide(seen.rho[i]) / (c_i * c_i) * (-9.81 * -r_ij.y);
+            let rho_ji = wide(seen.rho[j] - seen.rho[i]);
+            let v_j = wide(seen.mass[j] / seen.rho[j]);
+            exact[i] += 0.1 * h * c0 * 2.0 * (rho_ji - hydrostatic) * (-r_ij.dot(grad))
+                / (r * r + 0.01 * h * h)
+                * v_j;
+        }
+    }
+    let scale = exact.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(scale > 0.0);
+    for i in 0..n {
+        let got = wide(seen.after[i] - seen.before[i]);
+        assert!(
+            (got - exact[i]).abs() < 1e-9 * scale,
+            "particle {i}: {got} against {}",
+            exact[i]
+        );
+    }
+}
+
+#[test]
+fn it_smooths_a_bump_and_leaves_hydrostatic_balance_alone() {
+    let centre = Point::new(0.0, 0.15);
+    let (bumped, ..) = first_evaluation(|p| {
+        if (p - centre).length() < 0.035 {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    let (still, ..) = first_evaluation(|_| 0.0);
+    let change = |s: &Seen, k: usize| wide(s.after[k] - s.before[k]);
+    // The bumped particles lose density, their neighbours gain it.
+    let mut at_bump = 0;
+    for k in 0..bumped.pos.len() {
+        if (bumped.pos[k] - centre).length() < 0.035 {
+            assert!(
+                change(&bumped, k) < 0.0,
+                "particle {k} at {}",
+                bumped.pos[k]
+            );
+            at_bump += 1;
+        }
+    }
+    assert!(at_bump > 0);
+    // At rest, away from the free surface (where the kernel is cut), next to nothing.
+    let bump_rate = (0..bumped.pos.len())
+        .map(|k| change(&bumped, k).abs())
+        .fold(0.0, f64::max);
+    let still_rate = (0..still.pos.len())
+        .filter(|&k| still.pos[k].y < 0.15)
+        .map(|k| change(&still, k).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        still_rate < 1e-3 * bump_rate,
+        "at rest {still_rate} against a 1 kg/m³ bump's {bump_rate}"
+    );
+}
