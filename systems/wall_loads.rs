@@ -4,7 +4,7 @@
 //! The walls act on the fluid only through their ghosts, so the fluid's load on the tank is
 //! minus the ghosts' pair forces on the fluid: F = −Σᵢ Σ_g mᵢ aᵢ_g, with aᵢ_g the momentum
 //! equation's pair term between fluid particle i and ghost g
-//! ([`pair_acceleration`](super::continuity_momentum::pair_acceleration): pressure and Π,
+//! ([`pair_acceleration`]: pressure and Π,
 //! the same term the rates sum). It is taken in the corrector's evaluation, whose rates
 //! advance the step, so that the momentum balance of the fluid,
 //! Σ mᵢ (uᵢⁿ⁺¹ − uᵢⁿ)/Δt = −F + Σ mᵢ fᵢ, holds to round-off (with no correction moving the

@@ -140,6 +140,70 @@ fn bad_scenes_exit_2_with_file_line_and_field() {
 }
 
 #[test]
+fn a_scheme_file_replaces_the_scheme_and_a_bad_one_exits_2_naming_it() {
+    let dir = common::temp_dir("cli_scheme");
+    let file = dir.join("low.mcap");
+    let scheme = dir.join("diffusion.ron");
+    std::fs::write(
+        &scheme,
+        "(density_correction: None, density_diffusion: Some((delta: 0.1)))",
+    )
+    .unwrap();
+    let (code, _, stderr) = run(&[
+        "scenes/hydrostatic.ron",
+        "--scheme",
+        scheme.to_str().unwrap(),
+        "--set",
+        "fluid.spacing=0.05",
+        "--set",
+        "scheme.time_step=7.5e-4",
+        "--duration",
+        "0.05",
+        "--out",
+        file.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stderr.contains("DensityDiffusionPlugin"), "{stderr}");
+    assert!(!stderr.contains("ShepardFilterPlugin"), "{stderr}");
+    let (_, stdout, _) = run(&["inspect", file.to_str().unwrap()]);
+    assert!(
+        stdout.contains(&format!("scheme_file: {}", scheme.display())),
+        "{stdout}"
+    );
+    let bad = dir.join("bad_scheme.ron");
+    std::fs::write(
+        &bad,
+        "(\n  viscosity: None,\n  density_diffusion: Some((delta: 3.0)),\n)\n",
+    )
+    .unwrap();
+    let bad = bad.to_str().unwrap();
+    assert_bad(
+        &["scenes/case1.ron", "--scheme", bad, "--duration", "0"],
+        &[
+            &format!("{bad}:3:"),
+            "must be in [0, 1]",
+            "scheme.density_diffusion.delta",
+        ],
+    );
+    std::fs::write(dir.join("typo.ron"), "(viscosty: None)").unwrap();
+    let typo = dir.join("typo.ron");
+    assert_bad(
+        &["validate", "--quick", "--scheme", typo.to_str().unwrap()],
+        &["typo.ron", "viscosty"],
+    );
+    assert_bad(
+        &[
+            "bench",
+            "scenes/case1.ron",
+            "--scheme",
+            "scenes/schemes/nope.ron",
+        ],
+        &["nope.ron", "cannot read the scheme file"],
+    );
+}
+
+#[test]
 fn bad_overrides_exit_2() {
     assert_bad(
         &["scenes/case1.ron", "--set", "fluid.spcing=0.02"],

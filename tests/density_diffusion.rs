@@ -78,33 +78,37 @@ fn the_diffusion_equals_its_formula_summed_over_every_pair() {
     let (seen, h, c0) = first_evaluation(|p| (3.0 * (7.0 * p.x).sin() * (5.0 * p.y).cos()) as Real);
     let kernel = QuinticKernel::new(h as Real);
     let n = seen.pos.len();
-    let mut exact = vec![0.0f64; n];
-    for i in 0..n {
-        for j in 0..n {
-            let r_ij = seen.pos[i] - seen.pos[j];
-            let r = r_ij.length();
-            if i == j || r >= wide(kernel.support()) {
-                continue;
-            }
-            let grad = wide2(kernel.gradient(narrow2(r_ij), r as Real));
-            // ρⱼᵢᴴ = (ρᵢ/cᵢ²) f·(rⱼ − rᵢ), f = (0, −g).
+    let exact: Vec<f64> = (0..n)
+        .map(|i| {
             let c_i = wide(seen.sound_speed[i]);
-            let hydrostatic = wide(seen.rho[i]) / (c_i * c_i) * (-9.81 * -r_ij.y);
-            let rho_ji = wide(seen.rho[j] - seen.rho[i]);
-            let v_j = wide(seen.mass[j] / seen.rho[j]);
-            exact[i] += 0.1 * h * c0 * 2.0 * (rho_ji - hydrostatic) * (-r_ij.dot(grad))
-                / (r * r + 0.01 * h * h)
-                * v_j;
-        }
-    }
+            (0..n)
+                .filter_map(|j| {
+                    let r_ij = seen.pos[i] - seen.pos[j];
+                    let r = r_ij.length();
+                    if i == j || r >= wide(kernel.support()) {
+                        return None;
+                    }
+                    let grad = wide2(kernel.gradient(narrow2(r_ij), r as Real));
+                    // ρⱼᵢᴴ = (ρᵢ/cᵢ²) f·(rⱼ − rᵢ), f = (0, −g).
+                    let hydrostatic = wide(seen.rho[i]) / (c_i * c_i) * (-9.81 * -r_ij.y);
+                    let rho_ji = wide(seen.rho[j] - seen.rho[i]);
+                    let v_j = wide(seen.mass[j] / seen.rho[j]);
+                    Some(
+                        0.1 * h * c0 * 2.0 * (rho_ji - hydrostatic) * (-r_ij.dot(grad))
+                            / (r * r + 0.01 * h * h)
+                            * v_j,
+                    )
+                })
+                .sum()
+        })
+        .collect();
     let scale = exact.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     assert!(scale > 0.0);
-    for i in 0..n {
+    for (i, exact) in exact.iter().enumerate() {
         let got = wide(seen.after[i] - seen.before[i]);
         assert!(
-            (got - exact[i]).abs() < 1e-9 * scale,
-            "particle {i}: {got} against {}",
-            exact[i]
+            (got - exact).abs() < 1e-9 * scale,
+            "particle {i}: {got} against {exact}"
         );
     }
 }
@@ -142,8 +146,9 @@ fn it_smooths_a_bump_and_leaves_hydrostatic_balance_alone() {
         .filter(|&k| still.pos[k].y < 0.15)
         .map(|k| change(&still, k).abs())
         .fold(0.0, f64::max);
+    // 1.6·10⁻⁴ measured; ρ₀/c₀² in place of ρᵢ/cᵢ² gives 1.1·10⁻³.
     assert!(
-        still_rate < 1e-3 * bump_rate,
+        still_rate < 5e-4 * bump_rate,
         "at rest {still_rate} against a 1 kg/m³ bump's {bump_rate}"
     );
 }

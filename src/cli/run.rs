@@ -34,7 +34,7 @@ pub struct RunArgs {
     /// `--set probes[0].x=-0.8`. Values are RON. Repeatable; applied in order.
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
-    /// A scheme file (e.g. scenes/schemes/low_dissipation.ron) whose fields replace those
+    /// A scheme file (e.g. scenes/schemes/paper.ron) whose fields replace those
     /// of the scene's `scheme` block; `--set scheme....` applies after it.
     #[arg(long, value_name = "FILE")]
     pub scheme: Option<PathBuf>,

@@ -29,7 +29,7 @@ pub struct StudyArgs {
     #[arg(long)]
     pub threads: Option<usize>,
     /// A scheme file whose fields replace those of every case's scene (e.g.
-    /// scenes/schemes/low_dissipation.ron); the report's commands name it.
+    /// scenes/schemes/paper.ron); the report's commands name it.
     #[arg(long, value_name = "FILE")]
     pub scheme: Option<PathBuf>,
 }

@@ -31,7 +31,7 @@ pub struct ValidateArgs {
     #[arg(long)]
     pub threads: Option<usize>,
     /// A scheme file whose fields replace those of every case's scene (e.g.
-    /// scenes/schemes/low_dissipation.ron); the report's commands name it.
+    /// scenes/schemes/paper.ron); the report's commands name it.
     #[arg(long, value_name = "FILE")]
     pub scheme: Option<PathBuf>,
     /// Cases run at once, each on `threads / jobs` workers (at least one).

@@ -78,6 +78,33 @@ pub fn bundled(name: &str, overrides: &[String]) -> super::Scene {
 #[cfg(test)]
 mod tests {
     #[test]
+    fn the_paper_scheme_file_leaves_every_shipped_scene_as_it_is() {
+        let scheme = super::super::SchemeFile::parse(
+            include_str!("../../scenes/schemes/paper.ron"),
+            "scenes/schemes/paper.ron",
+        )
+        .unwrap();
+        let diffusion = super::super::SchemeFile::parse(
+            "(density_correction: None, density_diffusion: Some((delta: 0.1)))",
+            "diffusion.ron",
+        )
+        .unwrap();
+        for (name, text) in super::BUNDLED {
+            let own = super::super::load_str(text, name, &[]).unwrap().scene;
+            let paper = super::super::load_str_with_scheme(text, name, Some(&scheme), &[])
+                .unwrap()
+                .scene;
+            assert_eq!(own, paper, "{name}");
+            let changed = super::super::load_str_with_scheme(text, name, Some(&diffusion), &[])
+                .unwrap()
+                .scene;
+            assert_eq!(changed.scheme.density_correction, None, "{name}");
+            assert!(changed.scheme.density_diffusion.is_some(), "{name}");
+            assert_eq!(changed.scheme.time_step, own.scheme.time_step, "{name}");
+        }
+    }
+
+    #[test]
     fn every_shipped_scene_loads_and_matches_its_file() {
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
         let mut on_disk: Vec<String> = std::fs::read_dir(&dir)

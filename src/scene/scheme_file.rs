@@ -1,5 +1,5 @@
 //! Scheme files (`--scheme FILE`): a RON struct of fields of a scene's `scheme` block, e.g.
-//! `scenes/schemes/low_dissipation.ron`, that replace the scene's own. A field the file
+//! `scenes/schemes/paper.ron`, that replace the scene's own. A field the file
 //! does not name keeps the scene's value, so one file serves scenes whose time step, sound
 //! speed or free-surface pressure differ; `--set scheme....` overrides still apply after it.
 
