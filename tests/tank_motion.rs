@@ -62,6 +62,14 @@ fn total_mass(sim: &mut Simulation) -> f64 {
         .sum()
 }
 
+/// The acceleration of a harmonic a sin ωt at the midpoint of the step just taken, where
+/// the corrector's evaluation took the loads; `None` in the first 0.2 s (the start-up).
+fn settled_accel(sim: &Simulation, amplitude: f64, omega: f64) -> Option<f64> {
+    let t = sim.clock().time;
+    let mid = t - 0.5 * sim.clock().dt;
+    (t >= 0.2).then(|| -amplitude * omega * omega * (omega * mid).sin())
+}
+
 #[test]
 fn a_tank_tilted_at_rest_holds_its_fluid_still_with_the_surface_level_in_the_world() {
     let theta: f64 = 0.1;
@@ -162,13 +170,9 @@ fn heave_below_the_parametric_threshold_keeps_the_surface_flat_and_loads_the_bot
     let (mut fit, mut norm, mut worst_surface) = (0.0, 0.0, 0.0f64);
     common::on_one_worker(|| {
         common::run_until(&mut sim, 1.5, |sim| {
-            let t = sim.clock().time;
-            if t < 0.2 {
+            let Some(accel) = settled_accel(sim, amplitude, omega) else {
                 return;
-            }
-            // The load of the corrector's evaluation, at the step's midpoint.
-            let mid = t - 0.5 * sim.clock().dt;
-            let accel = -amplitude * omega * omega * (omega * mid).sin();
+            };
             let fz = sim.world.resource::<WallLoads>().force.y;
             fit += (-fz / mass - 9.81) * accel;
             norm += accel * accel;
@@ -186,9 +190,9 @@ fn heave_below_the_parametric_threshold_keeps_the_surface_flat_and_loads_the_bot
             worst_surface = worst_surface.max(hi - lo);
         })
     });
-    // The bottom load is −m(g + z̈) plus the fluid's own acoustic ringing (±3 % of the
-    // weight with the paper's scheme), which is not correlated with z̈: the least-squares
-    // factor of z̈ in the load is 1.
+    // The bottom load is −m(g + z̈) plus the fluid's own acoustic ringing (1.5 % of the
+    // weight, standard deviation, with the paper's scheme), which is not correlated with z̈:
+    // the least-squares factor of z̈ in the load is 1 (1.07 measured).
     let factor = fit / norm;
     assert!(
         (factor - 1.0).abs() < 0.1,
@@ -214,12 +218,9 @@ fn a_full_tank_surging_is_pushed_by_its_walls_with_m_times_a() {
     let mut worst = 0.0f64;
     common::on_one_worker(|| {
         common::run_until(&mut sim, 1.0, |sim| {
-            let t = sim.clock().time;
-            if t < 0.2 {
+            let Some(accel) = settled_accel(sim, amplitude, omega) else {
                 return;
-            }
-            let mid = t - 0.5 * sim.clock().dt;
-            let accel = -amplitude * omega * omega * (omega * mid).sin();
+            };
             let fx = sim.world.resource::<WallLoads>().force.x;
             // The fluid's load on the tank is −m·a: the tank drags the fluid along.
             worst = worst.max((fx + mass * accel).abs());

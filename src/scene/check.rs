@@ -297,25 +297,13 @@ pub fn check(scene: &Scene) -> Vec<Finding> {
     check_sensors(scene, &mut error);
     let mut names = std::collections::HashSet::new();
     for (k, p) in scene.probes.iter().enumerate() {
-        if p.name.is_empty()
-            || !p
-                .name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
-        {
-            error(
-                &format!("probes[{k}].name"),
-                format!(
-                    "`{}` is not a probe name: use letters, digits, `_` or `-`",
-                    p.name
-                ),
-            );
-        } else if !names.insert(p.name.clone()) {
-            error(
-                &format!("probes[{k}].name"),
-                format!("a probe named `{}` already exists", p.name),
-            );
-        }
+        check_name(
+            "probe",
+            &format!("probes[{k}].name"),
+            &p.name,
+            &mut names,
+            &mut error,
+        );
         if !(p.x.is_finite() && p.x > -0.5 * l && p.x < 0.5 * l) {
             error(
                 &format!("probes[{k}].x"),
@@ -575,25 +563,7 @@ fn check_sensors(scene: &Scene, error: &mut impl FnMut(&str, String)) {
     let mut names = std::collections::HashSet::new();
     for (k, sensor) in scene.sensors.iter().enumerate() {
         let field = |f: &str| format!("sensors[{k}].{f}");
-        if sensor.name.is_empty()
-            || !sensor
-                .name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
-        {
-            error(
-                &field("name"),
-                format!(
-                    "`{}` is not a sensor name: use letters, digits, `_` or `-`",
-                    sensor.name
-                ),
-            );
-        } else if !names.insert(sensor.name.clone()) {
-            error(
-                &field("name"),
-                format!("a sensor named `{}` already exists", sensor.name),
-            );
-        }
+        check_name("sensor", &field("name"), &sensor.name, &mut names, error);
         let (l, h) = (scene.tank.length, scene.tank.height);
         let (lo, hi, along) = match sensor.wall {
             super::Wall::Left | super::Wall::Right => (0.0, h, "the height above the bottom"),
@@ -618,5 +588,28 @@ fn check_sensors(scene: &Scene, error: &mut impl FnMut(&str, String)) {
                 ),
             );
         }
+    }
+}
+
+/// A probe's or sensor's name: usable in a topic (`/probes/<name>`, `/sensors/<name>`) and
+/// not taken by another of its kind.
+fn check_name(
+    kind: &str,
+    field: &str,
+    name: &str,
+    taken: &mut std::collections::HashSet<String>,
+    error: &mut impl FnMut(&str, String),
+) {
+    if name.is_empty()
+        || !name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    {
+        error(
+            field,
+            format!("`{name}` is not a {kind} name: use letters, digits, `_` or `-`"),
+        );
+    } else if !taken.insert(name.to_string()) {
+        error(field, format!("a {kind} named `{name}` already exists"));
     }
 }
