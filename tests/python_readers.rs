@@ -51,6 +51,7 @@ fn install_readers() -> PathBuf {
 }
 
 #[test]
+#[ignore = "second tier: cargo test --release -- --ignored (.ci/run runs both)"]
 fn python_readers_decode_every_message() {
     let dir = common::temp_dir("python_readers");
     let file = dir.join("run.mcap");
@@ -99,6 +100,7 @@ fn python_readers_decode_every_message() {
 /// reads zstd and uncompressed chunks only, and says so in one line, exit code 2, instead of
 /// calling the file damaged.
 #[test]
+#[ignore = "second tier: cargo test --release -- --ignored (.ci/run runs both)"]
 fn lz4_chunks_from_another_writer_are_refused_in_one_line() {
     let dir = common::temp_dir("python_lz4");
     let file = dir.join("lz4.mcap");

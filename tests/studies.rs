@@ -7,6 +7,7 @@ use slosh_ecs::validation::Level;
 mod common;
 
 #[test]
+#[ignore = "second tier: cargo test --release -- --ignored (.ci/run runs both)"]
 fn quick_speed_accuracy_study() {
     let dir = common::temp_dir("study-speed-accuracy");
     let points = common::on_one_worker(|| speed_accuracy::run(Level::Quick, &dir)).expect("study");
@@ -43,6 +44,7 @@ fn quick_speed_accuracy_study() {
 }
 
 #[test]
+#[ignore = "second tier: cargo test --release -- --ignored (.ci/run runs both)"]
 fn quick_stability_study() {
     let dir = common::temp_dir("study-stability");
     let study = common::on_one_worker(|| stability::run(Level::Quick, &dir)).expect("study");
