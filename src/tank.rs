@@ -189,18 +189,24 @@ impl TankKinematics {
     /// f = Rᵀ(g − a_P) − θ̈ ẑ×r − θ̇² ẑ×(ẑ×r) − 2θ̇ ẑ×v,  r = p − pivot,
     ///
     /// (Rᵀ turns world vectors into tank axes; translation, Euler, centrifugal (+θ̇² r) and
-    /// Coriolis terms). Without rotation it is [`Self::uniform_body_force`] to the bit.
+    /// Coriolis terms). Without rotation it is [`Self::uniform_body_force`] to the bit. For a
+    /// loop over particles, take [`Self::body_force_field`] once instead.
     pub fn body_force_at(&self, gravity: Real, p: Point, v: Vec2) -> Vec2 {
-        if let Some(f) = self.uniform_body_force(gravity) {
-            return f;
-        }
+        self.body_force_field(gravity).at(p, v)
+    }
+
+    /// The body force at this instant with its position-independent part (gravity and the
+    /// pivot's acceleration in tank axes) worked out once.
+    pub fn body_force_field(&self, gravity: Real) -> BodyForceField {
         let (s, c) = self.angle.sin_cos();
         let world = glam::DVec2::new(0.0, -wide(gravity)) - self.acceleration;
-        let to_tank = glam::DVec2::new(c * world.x + s * world.y, -s * world.x + c * world.y);
-        let r = p - self.pivot;
-        let (w, dw) = (self.angular_velocity, self.angular_acceleration);
-        let f = to_tank - dw * perp(r) + w * w * r - 2.0 * w * perp(crate::math::wide2(v));
-        crate::math::narrow2(f)
+        BodyForceField {
+            uniform: self.uniform_body_force(gravity),
+            to_tank: glam::DVec2::new(c * world.x + s * world.y, -s * world.x + c * world.y),
+            pivot: self.pivot,
+            angular_velocity: self.angular_velocity,
+            angular_acceleration: self.angular_acceleration,
+        }
     }
 
     /// World position of the tank frame's origin (the bottom's centre), with the world
@@ -215,6 +221,35 @@ impl TankKinematics {
     pub fn to_world(&self, p: Point) -> glam::DVec2 {
         let (s, c) = self.angle.sin_cos();
         self.tank_origin() + glam::DVec2::new(c * p.x - s * p.y, s * p.x + c * p.y)
+    }
+}
+
+/// The tank frame's body force at one instant ([`TankKinematics::body_force_field`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyForceField {
+    uniform: Option<Vec2>,
+    to_tank: glam::DVec2,
+    pivot: glam::DVec2,
+    angular_velocity: f64,
+    angular_acceleration: f64,
+}
+
+impl BodyForceField {
+    /// The same force everywhere when the tank does not turn.
+    pub fn uniform(&self) -> Option<Vec2> {
+        self.uniform
+    }
+
+    /// The force per unit mass at tank position `p` on fluid moving with velocity `v`.
+    #[inline]
+    pub fn at(&self, p: Point, v: Vec2) -> Vec2 {
+        if let Some(f) = self.uniform {
+            return f;
+        }
+        let r = p - self.pivot;
+        let (w, dw) = (self.angular_velocity, self.angular_acceleration);
+        let f = self.to_tank - dw * perp(r) + w * w * r - 2.0 * w * perp(crate::math::wide2(v));
+        crate::math::narrow2(f)
     }
 }
 

@@ -22,8 +22,8 @@ pub fn body_force(
     fluid: Res<crate::fluid::Fluid>,
     tank: Res<TankKinematics>,
 ) {
-    let g = fluid.gravity;
-    if let Some(f) = tank.uniform_body_force(g) {
+    let field = tank.body_force_field(fluid.gravity);
+    if let Some(f) = field.uniform() {
         for r in &mut store.rates {
             r.acc += f;
         }
@@ -33,6 +33,6 @@ pub fn body_force(
         pos, vel, rates, ..
     } = &mut *store;
     for ((r, &p), &v) in rates.iter_mut().zip(pos.iter()).zip(vel.iter()) {
-        r.acc += tank.body_force_at(g, p, v);
+        r.acc += field.at(p, v);
     }
 }

@@ -67,13 +67,10 @@ pub fn diffuse_density(
     let h = kernel.h();
     let scale = diffusion.delta * h * fluid.sound_speed;
     let eta2 = 0.01 * h * h;
-    let gravity = fluid.gravity;
-    let uniform = tank.uniform_body_force(gravity);
-    let tank = *tank;
+    let field = tank.body_force_field(fluid.gravity);
     let (view, out) = store.split();
     let (rho, mass, pos, vel, c) = (view.rho, view.mass, view.pos, view.vel, view.sound_speed);
-    let force =
-        move |k: usize| uniform.unwrap_or_else(|| tank.body_force_at(gravity, pos[k], vel[k]));
+    let force = move |k: usize| field.at(pos[k], vel[k]);
     grid.for_each_pair(
         view.pos,
         &ghosts.pos,

@@ -89,8 +89,7 @@ impl GhostParticles {
         store: &ParticleStore,
         body_force: Option<(&TankKinematics, Real)>,
     ) {
-        // One force for all ghosts unless the tank turns (then f varies with the source).
-        let uniform = body_force.and_then(|(tank, g)| tank.uniform_body_force(g));
+        let field = body_force.map(|(tank, g)| tank.body_force_field(g));
         for g in 0..self.source.len() {
             let s = self.source[g] as usize;
             let m = self.mirror[g];
@@ -100,10 +99,9 @@ impl GhostParticles {
             self.rho[g] = store.rho[s];
             self.mass[g] = store.mass[s];
             let (rho, p) = (store.rho[s], store.pressure[s]);
-            let p = match body_force {
-                Some((tank, gravity)) => {
-                    let f = uniform
-                        .unwrap_or_else(|| tank.body_force_at(gravity, store.pos[s], store.vel[s]));
+            let p = match &field {
+                Some(field) => {
+                    let f = field.at(store.pos[s], store.vel[s]);
                     p + (rho * f.dot(narrow2(pos - store.pos[s]))).max(0.0)
                 }
                 None => p,
