@@ -99,15 +99,15 @@ pub fn pressure_at(
     let (mut num, mut den, mut coverage) = (0.0, 0.0, 0.0);
     let slots = grid
         .fluid_slots_near(point)
-        .map(|k| (&fluid, k))
-        .chain(grid.ghost_slots_near(point).map(|k| (&ghost, k)));
-    for (view, k) in slots {
+        .map(|k| (&fluid, k, true))
+        .chain(grid.ghost_slots_near(point).map(|k| (&ghost, k, false)));
+    for (view, k, is_fluid) in slots {
         let r2 = narrow2(view.pos[k] - point).length_squared();
         if grid.in_support(r2) {
             let w = wide(kernel.value(r2.sqrt()) * view.mass[k] / view.rho[k]);
             num += w * wide(view.pressure[k]);
             den += w;
-            if std::ptr::eq(view, &fluid) {
+            if is_fluid {
                 coverage += w;
             }
         }
