@@ -212,15 +212,18 @@ impl TankKinematics {
     /// World position of the tank frame's origin (the bottom's centre), with the world
     /// frame the tank frame at rest: pivot + displacement − R·pivot.
     pub fn tank_origin(&self) -> glam::DVec2 {
+        self.pivot + self.displacement - self.to_world_axes(self.pivot)
+    }
+
+    /// A vector in tank axes turned into world axes (R·v).
+    pub fn to_world_axes(&self, v: glam::DVec2) -> glam::DVec2 {
         let (s, c) = self.angle.sin_cos();
-        let p = self.pivot;
-        p + self.displacement - glam::DVec2::new(c * p.x - s * p.y, s * p.x + c * p.y)
+        glam::DVec2::new(c * v.x - s * v.y, s * v.x + c * v.y)
     }
 
     /// World position of tank point `p`.
     pub fn to_world(&self, p: Point) -> glam::DVec2 {
-        let (s, c) = self.angle.sin_cos();
-        self.tank_origin() + glam::DVec2::new(c * p.x - s * p.y, s * p.x + c * p.y)
+        self.tank_origin() + self.to_world_axes(p)
     }
 }
 

@@ -36,8 +36,6 @@ pub struct PressureSensorsPlugin {
 /// One sensor: its face points (tank frame) and its topic.
 #[derive(Clone, Debug)]
 pub struct Sensor {
-    /// The scene's sensor.
-    pub spec: SensorSpec,
     /// Points sampling its face, on the wall.
     pub face: Vec<Point>,
     /// `/sensors/<name>`.
@@ -156,7 +154,6 @@ impl Plugin for PressureSensorsPlugin {
                 topics.log_every_step(topic);
             }
             sensors.push(Sensor {
-                spec: spec.clone(),
                 face: face_points(spec, &tank, spacing),
                 topic,
             });

@@ -148,9 +148,7 @@ pub fn loads(
             }
         });
     }
-    let (s, c) = kinematics.angle.sin_cos();
-    let f = out.force;
-    out.force_world = glam::DVec2::new(c * f.x - s * f.y, s * f.x + c * f.y);
+    out.force_world = kinematics.to_world_axes(out.force);
     out
 }
 

@@ -432,28 +432,17 @@ impl NeighbourGrid {
     /// valid (it has moved at most half the skin from where it was binned, and a cell is
     /// support + skin wide). For probes of the fluid around a point (the wall sensors).
     pub fn fluid_slots_near(&self, p: Point) -> impl Iterator<Item = usize> + '_ {
-        block_rows(
-            self.origin,
-            self.cell_size,
-            self.nx,
-            self.nz,
-            &self.fluid_start,
-            p,
-        )
-        .flatten()
+        self.slots_near(&self.fluid_start, p)
     }
 
     /// The ghosts binned in the 3 × 3 cells around `p`, as [`Self::fluid_slots_near`].
     pub fn ghost_slots_near(&self, p: Point) -> impl Iterator<Item = usize> + '_ {
-        block_rows(
-            self.origin,
-            self.cell_size,
-            self.nx,
-            self.nz,
-            &self.ghost_start,
-            p,
-        )
-        .flatten()
+        self.slots_near(&self.ghost_start, p)
+    }
+
+    /// The entries of the cells `starts` indexes in the 3 × 3 block around `p`.
+    fn slots_near<'a>(&self, starts: &'a [u32], p: Point) -> impl Iterator<Item = usize> + 'a {
+        block_rows(self.origin, self.cell_size, self.nx, self.nz, starts, p).flatten()
     }
 
     /// Visits every pair of fluid particles within the support once, as `pair(sᵢ, sⱼ, i, j,
