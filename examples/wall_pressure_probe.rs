@@ -3,20 +3,53 @@
 //! added to the engine's `StepSet::Probes` set, and published as the MCAP topic
 //! `/probes/wall_pressure` through the engine's `ProbeTopics`.
 //!
+//! Its settings are a scene block of its own, `wall_pressure_probe: (height: 0.1)` at the
+//! scene's top level: one type that is read from the scene file, checked with the scene (a
+//! height off the wall is a `file:line:column` error, exit 2) and builds the plugin. One
+//! line, `register_block::<WallPressureProbe>()`, makes scenes read it; `Simulation::from_scene`
+//! then builds the probe wherever a scene has the block.
+//!
 //! ```text
 //! cargo run --release --example wall_pressure_probe -- scenes/case1.ron 0.1 2.0
 //! ```
 //! prints `time,pressure` rows for the wall point (x = −L/2, z = 0.1 m) up to t = 2 s, and
 //! writes the run, the new topic with it, to `out/wall_pressure_probe.mcap` (Foxglove plots
-//! `/probes/wall_pressure.pressure`).
+//! `/probes/wall_pressure.pressure`). The height is handed to the scene as
+//! `--set wall_pressure_probe=(height: 0.1)` would be; a scene file may hold the block itself.
 
 use slosh_ecs::fluid::Fluid;
 use slosh_ecs::output::{McapOutputPlugin, RunMetadata, close_output};
 use slosh_ecs::prelude::*;
+use slosh_ecs::scene::{Findings, Form, SceneBlock, Section, register_block};
 
-/// The plugin: one resource, one topic and one system.
+/// The probe's scene block, and its plugin: one resource, one topic and one system.
+#[derive(Clone, Debug, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 struct WallPressureProbe {
-    height: Real,
+    /// Height of the wall point above the bottom [m].
+    height: f64,
+}
+
+impl SceneBlock for WallPressureProbe {
+    const NAME: &'static str = "wall_pressure_probe";
+    const SECTION: Section = Section::Scene;
+    const FORM: Form = Form::Plain;
+
+    fn check(&self, scene: &Scene, findings: &mut Findings) {
+        if !(self.height >= 0.0 && self.height <= scene.tank.height) {
+            findings.error(
+                Self::path("height"),
+                format!(
+                    "{} m is off the left wall (0 to {} m)",
+                    self.height, scene.tank.height
+                ),
+            );
+        }
+    }
+
+    fn plugin(&self, _scene: &Scene) -> Option<Box<dyn Plugin>> {
+        Some(Box::new(self.clone()))
+    }
 }
 
 /// The probe's latest reading, and its topic.
@@ -45,11 +78,11 @@ impl Plugin for WallPressureProbe {
             SCHEMA,
             &[
                 ("pressure", ProbeValue::Number(0.0)),
-                ("height", ProbeValue::Number(wide(self.height))),
+                ("height", ProbeValue::Number(self.height)),
             ],
         );
         sim.insert_resource(WallPressure {
-            height: self.height,
+            height: self.height as Real,
             pressure: 0.0,
             topic,
         });
@@ -82,9 +115,11 @@ fn read_wall_pressure(
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let scene_path = args.get(1).map_or("scenes/case1.ron", String::as_str);
-    let height: Real = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(0.1);
+    let height = args.get(2).map_or("0.1", String::as_str);
     let end: f64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1.0);
-    let loaded = match slosh_ecs::scene::load(std::path::Path::new(scene_path), &[]) {
+    register_block::<WallPressureProbe>();
+    let block = format!("wall_pressure_probe=(height: {height})");
+    let loaded = match slosh_ecs::scene::load(std::path::Path::new(scene_path), &[block]) {
         Ok(l) => l,
         Err(e) => {
             eprintln!("error: {e}");
@@ -100,7 +135,6 @@ fn main() {
             std::process::exit(2);
         }
     };
-    sim.add_plugin(WallPressureProbe { height });
     println!("time,pressure");
     let mut step = 0u64;
     let mut failed = false;

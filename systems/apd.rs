@@ -29,11 +29,89 @@ use crate::clock::SimClock;
 use crate::neighbours::NeighbourGrid;
 use crate::particles::{GhostParticles, ParticleShifts, ParticleStore, Phase, SlotScratch};
 use crate::prelude::*;
-use crate::scene::{ApdVelocity, ShiftingPass};
+use crate::scene::{Findings, SceneBlock, Section};
 use crate::systems::free_surface::{
     NeighbourCountProvided, classify_free_surface, count_neighbours,
 };
 use rayon::prelude::*;
+
+/// Artificial particle displacement in the interior, `scheme.shifting` (Eqs. 10–11);
+/// `None` for none.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Shifting {
+    /// Which velocity scales the displacement.
+    pub velocity: ApdVelocity,
+    /// β of Eq. 10 (0.01–0.05 with the global speed; the local form needs none, so 1).
+    pub beta: f64,
+    /// Largest displacement per step, as a fraction of Δx (not in the paper: a safety bound
+    /// against the 1/r² term where neighbours crowd; 0 for none).
+    #[serde(default = "default_max_shift")]
+    pub max_shift: f64,
+    /// Which pair pass takes the sums of Eqs. 10 and 11, and so which velocities Eq. 11 reads
+    /// (the paper does not say in which order VXSPH and APD act).
+    #[serde(default)]
+    pub pass: ShiftingPass,
+}
+
+fn default_max_shift() -> f64 {
+    0.05
+}
+
+/// The APD velocity coefficient of Eq. 10.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize)]
+pub enum ApdVelocity {
+    /// The paper's local velocity variance u_c = |Σ(uᵢ − uⱼ)Wᵢⱼ / ΣWᵢⱼ| (Eq. 11).
+    Local,
+    /// The global maximum speed u_max over the fluid (Eq. 10 as first published).
+    Global,
+}
+
+/// Where APD's pair sums are taken.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize)]
+pub enum ShiftingPass {
+    /// A pass of their own after VXSPH: the local velocity variance (Eq. 11) reads the
+    /// velocities VXSPH has just smoothed in the free-surface layer.
+    #[default]
+    AfterVxsph,
+    /// The free-surface count's pass, on the corrected state before VXSPH: both corrections
+    /// then read the same state, and the step walks its pairs once fewer (the count is one
+    /// of APD's sums). With the global speed (Eq. 10) the results are those of `AfterVxsph`
+    /// to the last bit; with the local one, Eq. 11 reads the velocities before VXSPH.
+    WithFreeSurface,
+}
+
+impl SceneBlock for Shifting {
+    const NAME: &'static str = "shifting";
+    const SECTION: Section = Section::Scheme;
+
+    fn check(&self, _scene: &Scene, findings: &mut Findings) {
+        if !(self.beta.is_finite() && self.beta >= 0.0) {
+            findings.error(
+                Self::path("beta"),
+                format!("must be zero or positive, got {}", self.beta),
+            );
+        }
+        if !(self.max_shift.is_finite() && (0.0..=1.0).contains(&self.max_shift)) {
+            findings.error(
+                Self::path("max_shift"),
+                format!(
+                    "must be in [0, 1] (a fraction of Δx), got {}",
+                    self.max_shift
+                ),
+            );
+        }
+    }
+
+    fn plugin(&self, scene: &Scene) -> Option<Box<dyn Plugin>> {
+        Some(Box::new(ApdPlugin {
+            velocity: self.velocity,
+            beta: self.beta as Real,
+            max_shift: (self.max_shift * scene.fluid.spacing) as Real,
+            pass: self.pass,
+        }))
+    }
+}
 
 /// APD shifting.
 pub struct ApdPlugin {

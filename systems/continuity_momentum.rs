@@ -13,13 +13,56 @@ use crate::fluid::Fluid;
 use crate::neighbours::NeighbourGrid;
 use crate::particles::{GhostParticles, ParticleStore, Rates, SlotScratch};
 use crate::prelude::*;
-use crate::scene::ArtificialViscosity;
+use crate::scene::{Findings, SceneBlock, Section};
 use rayon::prelude::*;
 
 /// The pair loop of the right-hand side.
 pub struct ContinuityMomentumPlugin {
     /// Artificial viscosity; `None` for none.
     pub viscosity: Option<ArtificialViscosity>,
+}
+
+/// Monaghan artificial viscosity Πᵢⱼ (paper Eqs. 8–9), `scheme.viscosity`; `None` for none.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArtificialViscosity {
+    /// α (paper: 0.06).
+    pub alpha: f64,
+    /// θ in the denominator r² + θh² (paper: 0.05).
+    pub theta: f64,
+}
+
+impl SceneBlock for ArtificialViscosity {
+    const NAME: &'static str = "viscosity";
+    const SECTION: Section = Section::Scheme;
+
+    fn check(&self, scene: &Scene, findings: &mut Findings) {
+        if !(self.alpha.is_finite() && self.alpha >= 0.0) {
+            findings.error(
+                Self::path("alpha"),
+                format!("must be zero or positive, got {}", self.alpha),
+            );
+        }
+        if !(self.theta.is_finite() && self.theta > 0.0) {
+            findings.error(
+                Self::path("theta"),
+                format!("must be positive, got {}", self.theta),
+            );
+        }
+        // Artificial viscosity acts like ν = α h c₀ / 8 (Monaghan 2005); explicit limit
+        // Δt ≤ 0.125 h²/ν.
+        let (h, dt) = (scene.smoothing_length(), scene.scheme.time_step);
+        let nu = self.alpha * h * scene.scheme.sound_speed / 8.0;
+        if nu > 0.0 && dt > 0.125 * h * h / nu {
+            findings.warn(
+                "scheme.time_step",
+                format!(
+                    "Δt = {dt} s exceeds the viscous limit 0.125 h²/ν = {:.2e} s (ν = αhc₀/8)",
+                    0.125 * h * h / nu
+                ),
+            );
+        }
+    }
 }
 
 /// Artificial-viscosity coefficients as a resource (α = 0 when the scene has none).

@@ -15,7 +15,36 @@ use crate::fluid::Fluid;
 use crate::neighbours::NeighbourGrid;
 use crate::particles::{GhostParticles, ParticleStore, SlotScratch};
 use crate::prelude::*;
+use crate::scene::{Findings, SceneBlock, Section};
 use rayon::prelude::*;
+
+/// Density re-initialisation, `scheme.density_correction`; `None` for none.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum DensityCorrection {
+    /// Shepard filter ρᵢ = Σ mⱼWᵢⱼ / Σ (mⱼ/ρⱼ)Wᵢⱼ every `every` steps (Colagrossi & Landrini 2003).
+    Shepard {
+        /// Steps between two filters.
+        every: u32,
+    },
+}
+
+impl SceneBlock for DensityCorrection {
+    const NAME: &'static str = "density_correction";
+    const SECTION: Section = Section::Scheme;
+
+    fn check(&self, _scene: &Scene, findings: &mut Findings) {
+        let Self::Shepard { every } = *self;
+        if every == 0 {
+            findings.error(Self::path("every"), "must be at least 1");
+        }
+    }
+
+    fn plugin(&self, _scene: &Scene) -> Option<Box<dyn Plugin>> {
+        let Self::Shepard { every } = *self;
+        Some(Box::new(ShepardFilterPlugin { every }))
+    }
+}
 
 /// Shepard density filter.
 pub struct ShepardFilterPlugin {

@@ -18,6 +18,36 @@
 use crate::fluid::Fluid;
 use crate::particles::{ParticleStore, Rates};
 use crate::prelude::*;
+use crate::scene::{Findings, SceneBlock, Section};
+
+/// δ-SPH density diffusion, `scheme.density_diffusion`; `None` for none (the paper's
+/// scheme).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DensityDiffusionSpec {
+    /// δ (0.1 is the usual choice).
+    pub delta: f64,
+}
+
+impl SceneBlock for DensityDiffusionSpec {
+    const NAME: &'static str = "density_diffusion";
+    const SECTION: Section = Section::Scheme;
+
+    fn check(&self, _scene: &Scene, findings: &mut Findings) {
+        if !(self.delta.is_finite() && (0.0..=1.0).contains(&self.delta)) {
+            findings.error(
+                Self::path("delta"),
+                format!("must be in [0, 1] (0.1 is usual), got {}", self.delta),
+            );
+        }
+    }
+
+    fn plugin(&self, _scene: &Scene) -> Option<Box<dyn Plugin>> {
+        Some(Box::new(DensityDiffusionPlugin {
+            delta: self.delta as Real,
+        }))
+    }
+}
 
 /// Adds the δ-SPH diffusion to the continuity equation.
 pub struct DensityDiffusionPlugin {

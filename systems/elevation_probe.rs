@@ -21,7 +21,105 @@ use crate::math::wide;
 use crate::output::{ProbeTopicId, ProbeTopics, ProbeValue};
 use crate::particles::{Phase, Position};
 use crate::prelude::*;
-use crate::scene::{ProbeSpec, ProbeSurface};
+use crate::scene::{Findings, Form, SceneBlock, Section, check_name};
+
+/// The scene's elevation probes, `probes: [...]`; none, no probe system.
+#[derive(Clone, Debug, Default, PartialEq, serde::Deserialize)]
+#[serde(transparent)]
+pub struct Probes(pub Vec<ProbeSpec>);
+
+/// A free-surface elevation probe (the paper's definition, unless `surface` says otherwise).
+#[derive(Clone, Debug, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeSpec {
+    /// Name; the probe is logged on `/probes/<name>`.
+    pub name: String,
+    /// Probe centre x \[m\], tank frame (centre at 0).
+    pub x: f64,
+    /// Window width \[m\]: free-surface particles with |x − centre| ≤ width/2 are averaged.
+    #[serde(default = "default_probe_width")]
+    pub width: f64,
+    /// The surface lies this many spacings above the mean centre of the surface particles
+    /// (0.5: a particle's area extends half a spacing above its centre; 0: the paper's raw mean).
+    #[serde(default = "default_surface_offset")]
+    pub surface_offset: f64,
+    /// Which free-surface particles of the window count (default: all, the paper's).
+    #[serde(default)]
+    pub surface: ProbeSurface,
+}
+
+/// Which free-surface particles in a probe's window make its reading.
+#[derive(Clone, Copy, Debug, PartialEq, Default, serde::Deserialize)]
+pub enum ProbeSurface {
+    /// Every free-surface particle in the window (the paper's definition). A detached
+    /// particle (a droplet, a film left on the roof) in the window counts too.
+    #[default]
+    All,
+    /// Only those of the water column standing on the tank bottom, as a wave gauge sees it:
+    /// the particles of a band around the window (`gap` spacings wider on each side, so
+    /// that a window one spacing wide still sees an unbroken column) taken upwards from the
+    /// bottom, the column ending at the first vertical gap wider than `gap` spacings;
+    /// droplets and roof films above the gap do not count, and with no surface particle of
+    /// the column in the window its highest particle there (else its top) stands in.
+    Connected {
+        /// Widest vertical gap inside the column, in particle spacings (above 1: the rows
+        /// of a settled column lie one spacing apart).
+        gap: f64,
+    },
+}
+
+fn default_probe_width() -> f64 {
+    0.02
+}
+fn default_surface_offset() -> f64 {
+    0.5
+}
+
+impl SceneBlock for Probes {
+    const NAME: &'static str = "probes";
+    const SECTION: Section = Section::Scene;
+    const FORM: Form = Form::Plain;
+
+    fn check(&self, scene: &Scene, findings: &mut Findings) {
+        let l = scene.tank.length;
+        let mut names = std::collections::HashSet::new();
+        for (k, p) in self.0.iter().enumerate() {
+            let field = |f: &str| Self::path(&format!("[{k}].{f}"));
+            check_name("probe", &field("name"), &p.name, &mut names, findings);
+            if !(p.x.is_finite() && p.x > -0.5 * l && p.x < 0.5 * l) {
+                findings.error(
+                    field("x"),
+                    format!("{} m is outside the tank (walls at ±{} m)", p.x, 0.5 * l),
+                );
+            }
+            if !(p.width.is_finite() && p.width > 0.0) {
+                findings.error(field("width"), format!("must be positive, got {}", p.width));
+            }
+            if !p.surface_offset.is_finite() {
+                findings.error(field("surface_offset"), "must be finite");
+            }
+            if let ProbeSurface::Connected { gap } = p.surface
+                && !(gap.is_finite() && gap > 1.0)
+            {
+                findings.error(
+                    field("surface.gap"),
+                    format!(
+                        "must be above 1 spacing (the rows of a settled column lie one apart), got {gap}"
+                    ),
+                );
+            }
+        }
+    }
+
+    fn plugin(&self, scene: &Scene) -> Option<Box<dyn Plugin>> {
+        (!self.0.is_empty()).then(|| {
+            Box::new(ElevationProbePlugin {
+                probes: self.0.clone(),
+                still_level: scene.still_level(),
+            }) as Box<dyn Plugin>
+        })
+    }
+}
 
 /// The elevation probes of a scene.
 pub struct ElevationProbePlugin {

@@ -30,7 +30,7 @@ use crate::fluid::Fluid;
 use crate::neighbours::NeighbourGrid;
 use crate::particles::{GhostParticles, ParticleStore};
 use crate::prelude::*;
-use crate::scene::WallPressure;
+use crate::scene::{Form, SceneBlock, Section};
 use crate::tank::Mirror;
 
 /// Mirror ghosts across the bottom, side walls and roof.
@@ -39,13 +39,27 @@ pub struct FreeSlipWallsPlugin {
     pub pressure: WallPressure,
 }
 
-/// The ghost-pressure rule, as a resource.
-#[derive(Resource, Clone, Copy, Debug)]
-pub struct GhostPressure(pub WallPressure);
+/// Pressure of a wall ghost, `scheme.wall_pressure` (the paper leaves it open; see the
+/// module doc); also the rule's resource.
+#[derive(Resource, Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize)]
+pub enum WallPressure {
+    /// The source's pressure plus ρ f·(r_ghost − r_source) where positive: ∂p/∂n = ρ f·n at
+    /// the walls the body force presses the fluid onto.
+    #[default]
+    BodyForce,
+    /// The source's pressure: ∂p/∂n = 0 at the wall.
+    Mirror,
+}
+
+impl SceneBlock for WallPressure {
+    const NAME: &'static str = "wall_pressure";
+    const SECTION: Section = Section::Scheme;
+    const FORM: Form = Form::Plain;
+}
 
 impl Plugin for FreeSlipWallsPlugin {
     fn build(&self, sim: &mut Simulation) {
-        sim.insert_resource(GhostPressure(self.pressure));
+        sim.insert_resource(self.pressure);
         sim.add_systems(NeighbourSearch, build_ghosts.in_set(SearchSet::Ghosts));
         sim.add_systems(
             Step,
@@ -129,11 +143,11 @@ pub fn build_ghosts(
 pub fn mirror_ghosts(
     store: Res<ParticleStore>,
     mut ghosts: ResMut<GhostParticles>,
-    rule: Res<GhostPressure>,
+    rule: Res<WallPressure>,
     fluid: Res<Fluid>,
     tank: Res<TankKinematics>,
 ) {
-    let body_force = match rule.0 {
+    let body_force = match *rule {
         WallPressure::BodyForce => Some((&*tank, fluid.gravity)),
         WallPressure::Mirror => None,
     };

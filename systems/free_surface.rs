@@ -21,8 +21,69 @@ use crate::fluid::Fluid;
 use crate::neighbours::NeighbourGrid;
 use crate::particles::{GhostParticles, ParticleStore, Phase};
 use crate::prelude::*;
-use crate::scene::SurfacePressure;
+use crate::scene::{Findings, SceneBlock, Section, lattice_neighbour_counts};
 use rayon::prelude::*;
+
+/// Free-surface detection by neighbour count, `scheme.free_surface`; `None` for none.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FreeSurfaceDetection {
+    /// A particle with fewer neighbours (fluid and ghost, self excluded) is on the free
+    /// surface. See `docs/scheme.md` for why the scenes use 31, not the paper's 25.
+    pub neighbour_threshold: u32,
+    /// The pressure of free-surface particles.
+    #[serde(default)]
+    pub pressure: SurfacePressure,
+}
+
+/// Pressure on the free-surface particles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize)]
+pub enum SurfacePressure {
+    /// The paper's dynamic condition: ρ = ρ₀ and p = 0 on free-surface particles.
+    #[default]
+    Zero,
+    /// Detection only (for VXSPH, APD and the probes); the pressure follows from the
+    /// equation of state as in the interior.
+    EquationOfState,
+}
+
+impl SceneBlock for FreeSurfaceDetection {
+    const NAME: &'static str = "free_surface";
+    const SECTION: Section = Section::Scheme;
+
+    fn check(&self, scene: &Scene, findings: &mut Findings) {
+        let ratio = scene.scheme.smoothing_ratio;
+        // Counted only for a sane ratio (the lattice loop grows as its square); the scene's
+        // own check refuses the others.
+        if !(ratio.is_finite() && ratio > 0.0 && ratio <= 4.0) {
+            return;
+        }
+        let (top, interior) = lattice_neighbour_counts(ratio);
+        let threshold = self.neighbour_threshold;
+        if threshold == 0 || threshold > interior {
+            findings.error(
+                Self::path("neighbour_threshold"),
+                format!(
+                    "must be in 1..={interior} (a full neighbourhood at h/Δx = {ratio} has {interior}), got {threshold}"
+                ),
+            );
+        } else if threshold <= top {
+            findings.warn(
+                Self::path("neighbour_threshold"),
+                format!(
+                    "{threshold} does not detect a flat free surface: its particles have {top} neighbours at h/Δx = {ratio}"
+                ),
+            );
+        }
+    }
+
+    fn plugin(&self, _scene: &Scene) -> Option<Box<dyn Plugin>> {
+        Some(Box::new(FreeSurfacePlugin {
+            neighbour_threshold: self.neighbour_threshold,
+            pressure: self.pressure,
+        }))
+    }
+}
 
 /// Detects the free surface.
 pub struct FreeSurfacePlugin {

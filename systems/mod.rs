@@ -4,7 +4,9 @@
 //! user's plugin can fill as well: the wall contacts ([`crate::tank::WallContacts`]), the
 //! moves made after the pair passes ([`crate::particles::ParticleShifts`]) and the probes'
 //! MCAP topics ([`crate::output::ProbeTopics`]); the engine names no stock system
-//! (`tests/layering.rs`).
+//! (`tests/layering.rs`). A system with settings declares them beside itself as its scene
+//! block ([`crate::scene::SceneBlock`]: the field's type, its checks, the plugin it switches
+//! on), listed once in [`stock_blocks`]; the "on when" column names the block.
 //!
 //! | file                     | plugin                     | set(s)                                | on when            |
 //! |--------------------------|----------------------------|---------------------------------------|--------------------|
@@ -57,24 +59,43 @@ pub use vxsph::VxsphPlugin;
 pub use wall_loads::WallLoadsPlugin;
 
 use crate::Plugin;
-use crate::math::Real;
-use crate::scene::{DensityCorrection, LoadRate, Scene, SurfacePressure};
+use crate::scene::Scene;
+use crate::scene::blocks::{BlockEntry, scene_blocks};
 
-/// The stock plugins a scene switches on, in build order.
+/// The stock systems' scene blocks, in plugin build order: each is read from the scene
+/// under its name, checked by its own `check`, and switches its plugin on. A new stock
+/// system with settings adds its line here.
+pub fn stock_blocks() -> Vec<BlockEntry> {
+    vec![
+        BlockEntry::of::<free_slip_walls::WallPressure>(),
+        BlockEntry::of::<continuity_momentum::ArtificialViscosity>(),
+        BlockEntry::of::<free_surface::FreeSurfaceDetection>(),
+        BlockEntry::of::<density_diffusion::DensityDiffusionSpec>(),
+        BlockEntry::of::<density_correction::DensityCorrection>(),
+        BlockEntry::of::<vxsph::VxsphSpec>(),
+        BlockEntry::of::<apd::Shifting>(),
+        BlockEntry::of::<pressure_sensors::SensorSpecs>(),
+        BlockEntry::of::<wall_loads::Loads>(),
+        BlockEntry::of::<elevation_probe::Probes>(),
+    ]
+}
+
+/// The stock plugins a scene switches on, in build order: the scheme's always-present
+/// core (configured by its blocks where it has any), the tank motion, then the plugins of
+/// the scene's blocks in registration order (a user's registered blocks included).
 pub fn plugins_for(scene: &Scene) -> Vec<Box<dyn Plugin>> {
-    let s = &scene.scheme;
     let mut plugins: Vec<Box<dyn Plugin>> = vec![
         Box::new(NeighbourGridPlugin),
         Box::new(FreeSlipWallsPlugin {
-            pressure: s.wall_pressure,
+            pressure: scene.get().copied().unwrap_or_default(),
         }),
         Box::new(TaitEquationOfStatePlugin {
-            zero_surface_pressure: s
-                .free_surface
-                .is_some_and(|f| f.pressure == SurfacePressure::Zero),
+            zero_surface_pressure: scene
+                .get::<free_surface::FreeSurfaceDetection>()
+                .is_some_and(|f| f.pressure == free_surface::SurfacePressure::Zero),
         }),
         Box::new(ContinuityMomentumPlugin {
-            viscosity: s.viscosity,
+            viscosity: scene.get().copied(),
         }),
         Box::new(BodyForcePlugin),
         Box::new(PredictorCorrectorPlugin),
@@ -85,48 +106,6 @@ pub fn plugins_for(scene: &Scene) -> Vec<Box<dyn Plugin>> {
             .unwrap_or_else(|e| panic!("motion table: {}", e.message));
         plugins.push(Box::new(TankMotionPlugin { motion }));
     }
-    if let Some(fs) = s.free_surface {
-        plugins.push(Box::new(FreeSurfacePlugin {
-            neighbour_threshold: fs.neighbour_threshold,
-            pressure: fs.pressure,
-        }));
-    }
-    if let Some(d) = s.density_diffusion {
-        plugins.push(Box::new(DensityDiffusionPlugin {
-            delta: d.delta as Real,
-        }));
-    }
-    if let Some(DensityCorrection::Shepard { every }) = s.density_correction {
-        plugins.push(Box::new(ShepardFilterPlugin { every }));
-    }
-    if let Some(v) = s.vxsph {
-        plugins.push(Box::new(VxsphPlugin {
-            epsilon: v.epsilon as Real,
-        }));
-    }
-    if let Some(sh) = s.shifting {
-        plugins.push(Box::new(ApdPlugin {
-            velocity: sh.velocity,
-            beta: sh.beta as Real,
-            max_shift: (sh.max_shift * scene.fluid.spacing) as Real,
-            pass: sh.pass,
-        }));
-    }
-    let every_step = scene.output.load_rate == LoadRate::EveryStep;
-    if !scene.sensors.is_empty() {
-        plugins.push(Box::new(PressureSensorsPlugin {
-            sensors: scene.sensors.clone(),
-            every_step,
-        }));
-    }
-    if scene.loads {
-        plugins.push(Box::new(WallLoadsPlugin { every_step }));
-    }
-    if !scene.probes.is_empty() {
-        plugins.push(Box::new(ElevationProbePlugin {
-            probes: scene.probes.clone(),
-            still_level: scene.still_level(),
-        }));
-    }
+    plugins.extend(scene_blocks(scene).iter().filter_map(|b| b.plugin(scene)));
     plugins
 }

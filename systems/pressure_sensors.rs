@@ -20,10 +20,82 @@
 
 use crate::particles::{GhostParticles, ParticleStore};
 use crate::prelude::*;
-use crate::scene::{SensorSpec, Wall};
+use crate::scene::{Findings, Form, LoadRate, SceneBlock, Section, Wall, check_name};
 
 /// Σ Vⱼ W below which a face point is dry.
 pub const WET_COVERAGE: f64 = 0.1;
+
+/// The scene's wall pressure sensors as written, `sensors: [...]`; none, no sensor system.
+#[derive(Clone, Debug, Default, PartialEq, serde::Deserialize)]
+#[serde(transparent)]
+pub struct SensorSpecs(pub Vec<SensorSpec>);
+
+/// A pressure sensor flush with a wall.
+#[derive(Clone, Debug, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorSpec {
+    /// Name; the sensor is logged on `/sensors/<name>`.
+    pub name: String,
+    /// The wall it sits on.
+    pub wall: Wall,
+    /// Where along the wall its centre is \[m\]: the height above the bottom on a side
+    /// wall, x (tank centre 0) on the bottom or the roof.
+    pub position: f64,
+    /// Diameter of its face \[m\]: the reading averages the pressure over it (0: a point).
+    #[serde(default)]
+    pub diameter: f64,
+}
+
+impl SceneBlock for SensorSpecs {
+    const NAME: &'static str = "sensors";
+    const SECTION: Section = Section::Scene;
+    const FORM: Form = Form::Plain;
+
+    /// Names unique and usable in a topic, each sensor on its wall.
+    fn check(&self, scene: &Scene, findings: &mut Findings) {
+        let mut names = std::collections::HashSet::new();
+        let (l, h) = (scene.tank.length, scene.tank.height);
+        for (k, sensor) in self.0.iter().enumerate() {
+            let field = |f: &str| Self::path(&format!("[{k}].{f}"));
+            check_name("sensor", &field("name"), &sensor.name, &mut names, findings);
+            let (lo, hi, along) = match sensor.wall {
+                Wall::Left | Wall::Right => (0.0, h, "the height above the bottom"),
+                Wall::Bottom | Wall::Roof => (-0.5 * l, 0.5 * l, "x (tank centre 0)"),
+            };
+            if !(sensor.position.is_finite() && sensor.position >= lo && sensor.position <= hi) {
+                findings.error(
+                    field("position"),
+                    format!(
+                        "{} is off the {:?} wall: the position is {along}, in [{lo}, {hi}] m",
+                        sensor.position, sensor.wall
+                    ),
+                );
+            }
+            if !(sensor.diameter.is_finite()
+                && sensor.diameter >= 0.0
+                && sensor.diameter <= hi - lo)
+            {
+                findings.error(
+                    field("diameter"),
+                    format!(
+                        "must be zero or positive and fit on the wall ({} m), got {}",
+                        hi - lo,
+                        sensor.diameter
+                    ),
+                );
+            }
+        }
+    }
+
+    fn plugin(&self, scene: &Scene) -> Option<Box<dyn Plugin>> {
+        (!self.0.is_empty()).then(|| {
+            Box::new(PressureSensorsPlugin {
+                sensors: self.0.clone(),
+                every_step: scene.output.load_rate == LoadRate::EveryStep,
+            }) as Box<dyn Plugin>
+        })
+    }
+}
 
 /// The wall sensors of a scene.
 pub struct PressureSensorsPlugin {

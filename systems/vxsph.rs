@@ -13,7 +13,37 @@
 use crate::neighbours::NeighbourGrid;
 use crate::particles::{GhostParticles, ParticleStore, Phase, SlotScratch};
 use crate::prelude::*;
+use crate::scene::{Findings, SceneBlock, Section};
 use rayon::prelude::*;
+
+/// Velocity-updated XSPH in the free-surface layer, `scheme.vxsph`; `None` for none.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VxsphSpec {
+    /// ε in uᵢ ← uᵢ + ε Σ (mⱼ/ρ̄ᵢⱼ)(uⱼ − uᵢ)Wᵢⱼ, applied every step (the scenes use 0.02; see
+    /// `docs/scheme.md` for the damping measured against ε).
+    pub epsilon: f64,
+}
+
+impl SceneBlock for VxsphSpec {
+    const NAME: &'static str = "vxsph";
+    const SECTION: Section = Section::Scheme;
+
+    fn check(&self, _scene: &Scene, findings: &mut Findings) {
+        if !(0.0..=1.0).contains(&self.epsilon) {
+            findings.error(
+                Self::path("epsilon"),
+                format!("must be in [0, 1], got {}", self.epsilon),
+            );
+        }
+    }
+
+    fn plugin(&self, _scene: &Scene) -> Option<Box<dyn Plugin>> {
+        Some(Box::new(VxsphPlugin {
+            epsilon: self.epsilon as Real,
+        }))
+    }
+}
 
 /// VXSPH in the free-surface layer.
 pub struct VxsphPlugin {

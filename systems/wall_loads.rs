@@ -22,6 +22,27 @@ use super::continuity_momentum::{Viscosity, pair_acceleration};
 use crate::fluid::Fluid;
 use crate::particles::{GhostParticles, ParticleStore};
 use crate::prelude::*;
+use crate::scene::{Form, LoadRate, SceneBlock, Section};
+
+/// `loads: true` logs the fluid's force on each wall, on the whole tank and its moment
+/// about the pivot on `/loads`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Deserialize)]
+#[serde(transparent)]
+pub struct Loads(pub bool);
+
+impl SceneBlock for Loads {
+    const NAME: &'static str = "loads";
+    const SECTION: Section = Section::Scene;
+    const FORM: Form = Form::Plain;
+
+    fn plugin(&self, scene: &Scene) -> Option<Box<dyn Plugin>> {
+        self.0.then(|| {
+            Box::new(WallLoadsPlugin {
+                every_step: scene.output.load_rate == LoadRate::EveryStep,
+            }) as Box<dyn Plugin>
+        })
+    }
+}
 
 /// Measures and logs the loads.
 pub struct WallLoadsPlugin {

@@ -4,6 +4,8 @@
 //! wall sensor and the loads.
 
 use serde_json::Value;
+use slosh_ecs::systems::elevation_probe::Probes;
+use slosh_ecs::systems::pressure_sensors::SensorSpecs;
 
 mod common;
 
@@ -46,7 +48,8 @@ fn the_layout_shows_the_contract_topics() {
     assert!(plotted.contains(&"/tf.translation.x"));
     assert!(plotted.iter().any(|p| p.starts_with("/stats.")));
     assert!(plotted.iter().any(|p| p.starts_with("/loads.")));
-    for sensor in common::scene("spheric10_lateral.ron", &[]).sensors {
+    let scene = common::scene("spheric10_lateral.ron", &[]);
+    for sensor in &scene.get::<SensorSpecs>().expect("sensors").0 {
         let path = format!("/sensors/{}.pressure", sensor.name);
         assert!(plotted.contains(&path.as_str()), "{path} not plotted");
     }
@@ -56,11 +59,13 @@ fn the_layout_shows_the_contract_topics() {
         "free_decay.ron",
         "hydrostatic.ron",
     ] {
-        for probe in common::scene(scene, &[]).probes {
+        let name = scene;
+        let scene = common::scene(name, &[]);
+        for probe in &scene.get::<Probes>().expect("probes").0 {
             let path = format!("/probes/{}.elevation", probe.name);
             assert!(
                 plotted.contains(&path.as_str()),
-                "{scene}: {path} not plotted"
+                "{name}: {path} not plotted"
             );
         }
     }

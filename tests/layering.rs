@@ -1,14 +1,20 @@
 //! The engine (`src/`) does not depend on the stock systems (`systems/`): they are plugins
 //! on its public API, as a user's are, so that replacing one (a new wall treatment, a new
-//! shifting, a new probe) never needs an engine change. Two places compose them, and only
-//! these may name the systems (`systems::`, `crate::systems`): `Simulation::from_scene` (the
-//! stock plugins a scene switches on) and the validation suite (which reads the stock
-//! probes' readings). `lib.rs` declares the module (`pub mod systems`), which neither
-//! pattern matches.
+//! shifting, a new probe) never needs an engine change. Only the places that compose them
+//! may name the systems (`systems::`, `crate::systems`): `Simulation::from_scene` (the stock
+//! plugins a scene switches on), the scene blocks' registry (`scene/blocks.rs`: the stock
+//! blocks a scene file may hold, registered before any scene is read), the validation suite
+//! (which reads the stock probes' readings) and the studies (which vary the stock scheme's
+//! blocks). `lib.rs` declares the module (`pub mod systems`), which neither pattern matches.
 
 use std::path::Path;
 
-const MAY_NAME_THE_SYSTEMS: [&str; 2] = ["simulation.rs", "validation/"];
+const MAY_NAME_THE_SYSTEMS: [&str; 4] = [
+    "simulation.rs",
+    "scene/blocks.rs",
+    "validation/",
+    "studies/",
+];
 
 fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
     for entry in std::fs::read_dir(dir).unwrap() {

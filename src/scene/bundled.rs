@@ -98,8 +98,14 @@ mod tests {
             let changed = super::super::load_str_with_scheme(text, name, Some(&diffusion), &[])
                 .unwrap()
                 .scene;
-            assert_eq!(changed.scheme.density_correction, None, "{name}");
-            assert!(changed.scheme.density_diffusion.is_some(), "{name}");
+            assert!(
+                !changed.scheme.blocks.contains("density_correction"),
+                "{name}"
+            );
+            assert!(
+                changed.scheme.blocks.contains("density_diffusion"),
+                "{name}"
+            );
             assert_eq!(changed.scheme.time_step, own.scheme.time_step, "{name}");
         }
     }

@@ -1,6 +1,7 @@
 //! Physical sanity checks, run before the first step: an impossible scene is an error, a
 //! doubtful one a warning that names the number and why.
 
+use super::blocks::{Findings, scene_blocks};
 use super::{FluidBody, Motion, MotionSignal, Scene, SceneError, locate, text::Location};
 use crate::kernel::QuinticKernel;
 use crate::math::wide;
@@ -37,7 +38,7 @@ impl Finding {
     pub fn to_error(&self, origin: &str, text: &str, overrides: &[String]) -> SceneError {
         if let Some(arg) = overrides.iter().find(|a| {
             a.split_once('=')
-                .is_some_and(|(p, _)| p.trim() == self.field)
+                .is_some_and(|(p, _)| field_within(&self.field, p.trim()))
         }) {
             return SceneError::new(format!("--set {arg}"), &self.message).field(&self.field);
         }
@@ -47,6 +48,14 @@ impl Finding {
             _ => error,
         }
     }
+}
+
+/// True if `field` is `path` or lies inside it (`scheme.shifting.beta` in `scheme.shifting`,
+/// `probes[0].x` in `probes`): an override of `path` set it.
+pub(super) fn field_within(field: &str, path: &str) -> bool {
+    field
+        .strip_prefix(path)
+        .is_some_and(|rest| rest.is_empty() || rest.starts_with('.') || rest.starts_with('['))
 }
 
 impl fmt::Display for Finding {
@@ -222,116 +231,8 @@ pub fn check(scene: &Scene) -> Vec<Finding> {
             format!("must be positive, got {}", s.density_bound),
         );
     }
-    if let Some(v) = s.viscosity {
-        if !(v.alpha.is_finite() && v.alpha >= 0.0) {
-            error(
-                "scheme.viscosity.alpha",
-                format!("must be zero or positive, got {}", v.alpha),
-            );
-        }
-        if !positive(v.theta) {
-            error(
-                "scheme.viscosity.theta",
-                format!("must be positive, got {}", v.theta),
-            );
-        }
-    }
-    // Counted only for a sane ratio (the lattice loop grows as its square).
-    let (top, interior) = if positive(s.smoothing_ratio) && s.smoothing_ratio <= 4.0 {
-        lattice_neighbour_counts(s.smoothing_ratio)
-    } else {
-        (0, u32::MAX)
-    };
-    if let Some(fs) = s.free_surface
-        && (fs.neighbour_threshold == 0 || fs.neighbour_threshold > interior)
-    {
-        error(
-            "scheme.free_surface.neighbour_threshold",
-            format!(
-                "must be in 1..={interior} (a full neighbourhood at h/Δx = {} has {interior}), got {}",
-                s.smoothing_ratio, fs.neighbour_threshold
-            ),
-        );
-    }
-    if let Some(super::DensityCorrection::Shepard { every }) = s.density_correction
-        && every == 0
-    {
-        error(
-            "scheme.density_correction.every",
-            "must be at least 1".to_string(),
-        );
-    }
-    if let Some(v) = s.vxsph
-        && !(0.0..=1.0).contains(&v.epsilon)
-    {
-        error(
-            "scheme.vxsph.epsilon",
-            format!("must be in [0, 1], got {}", v.epsilon),
-        );
-    }
-    if let Some(d) = s.density_diffusion
-        && !(d.delta.is_finite() && (0.0..=1.0).contains(&d.delta))
-    {
-        error(
-            "scheme.density_diffusion.delta",
-            format!("must be in [0, 1] (0.1 is usual), got {}", d.delta),
-        );
-    }
-    if let Some(sh) = s.shifting {
-        if !(sh.beta.is_finite() && sh.beta >= 0.0) {
-            error(
-                "scheme.shifting.beta",
-                format!("must be zero or positive, got {}", sh.beta),
-            );
-        }
-        if !(sh.max_shift.is_finite() && (0.0..=1.0).contains(&sh.max_shift)) {
-            error(
-                "scheme.shifting.max_shift",
-                format!("must be in [0, 1] (a fraction of Δx), got {}", sh.max_shift),
-            );
-        }
-    }
     if let Some(motion) = &scene.motion {
         check_motion(motion, &mut error);
-    }
-    check_sensors(scene, &mut error);
-    let mut names = std::collections::HashSet::new();
-    for (k, p) in scene.probes.iter().enumerate() {
-        check_name(
-            "probe",
-            &format!("probes[{k}].name"),
-            &p.name,
-            &mut names,
-            &mut error,
-        );
-        if !(p.x.is_finite() && p.x > -0.5 * l && p.x < 0.5 * l) {
-            error(
-                &format!("probes[{k}].x"),
-                format!("{} m is outside the tank (walls at ±{} m)", p.x, 0.5 * l),
-            );
-        }
-        if !positive(p.width) {
-            error(
-                &format!("probes[{k}].width"),
-                format!("must be positive, got {}", p.width),
-            );
-        }
-        if !p.surface_offset.is_finite() {
-            error(
-                &format!("probes[{k}].surface_offset"),
-                "must be finite".to_string(),
-            );
-        }
-        if let crate::scene::ProbeSurface::Connected { gap } = p.surface
-            && !(gap.is_finite() && gap > 1.0)
-        {
-            error(
-                &format!("probes[{k}].surface.gap"),
-                format!(
-                    "must be above 1 spacing (the rows of a settled column lie one apart), got {gap}"
-                ),
-            );
-        }
     }
     let o = &scene.output;
     if !positive(o.rate) {
@@ -375,15 +276,23 @@ pub fn check(scene: &Scene) -> Vec<Finding> {
             );
         }
     }
+    let mut blocks = Findings::default();
+    for block in scene_blocks(scene) {
+        block.check(scene, &mut blocks);
+    }
+    let (block_errors, block_warnings): (Vec<_>, Vec<_>) =
+        blocks.0.into_iter().partition(Finding::is_error);
+    out.extend(block_errors);
     if out.iter().any(Finding::is_error) {
         return out;
     }
-    warnings(scene, top, &mut out);
+    warnings(scene, &mut out);
+    out.extend(block_warnings);
     out
 }
 
 /// Doubtful but runnable settings.
-fn warnings(scene: &Scene, top_row_count: u32, out: &mut Vec<Finding>) {
+fn warnings(scene: &Scene, out: &mut Vec<Finding>) {
     let mut warn = |field: &str, message: String| {
         out.push(Finding {
             severity: Severity::Warning,
@@ -426,32 +335,6 @@ fn warnings(scene: &Scene, top_row_count: u32, out: &mut Vec<Finding>) {
                 "Δt = {} s exceeds the force limit 0.25 √(h/|f|) = {:.2e} s",
                 s.time_step,
                 0.25 * (h / accel).sqrt()
-            ),
-        );
-    }
-    if let Some(v) = s.viscosity {
-        // Artificial viscosity acts like ν = α h c₀ / 8 (Monaghan 2005); explicit limit
-        // Δt ≤ 0.125 h²/ν.
-        let nu = v.alpha * h * s.sound_speed / 8.0;
-        if nu > 0.0 && s.time_step > 0.125 * h * h / nu {
-            warn(
-                "scheme.time_step",
-                format!(
-                    "Δt = {} s exceeds the viscous limit 0.125 h²/ν = {:.2e} s (ν = αhc₀/8)",
-                    s.time_step,
-                    0.125 * h * h / nu
-                ),
-            );
-        }
-    }
-    if let Some(fs) = s.free_surface
-        && fs.neighbour_threshold <= top_row_count
-    {
-        warn(
-            "scheme.free_surface.neighbour_threshold",
-            format!(
-                "{} does not detect a flat free surface: its particles have {top_row_count} neighbours at h/Δx = {}",
-                fs.neighbour_threshold, s.smoothing_ratio
             ),
         );
     }
@@ -558,58 +441,25 @@ fn motion_peaks(scene: &Scene) -> (f64, f64) {
     )
 }
 
-/// Sensor names (unique, usable in a topic) and their places on their walls.
-fn check_sensors(scene: &Scene, error: &mut impl FnMut(&str, String)) {
-    let mut names = std::collections::HashSet::new();
-    for (k, sensor) in scene.sensors.iter().enumerate() {
-        let field = |f: &str| format!("sensors[{k}].{f}");
-        check_name("sensor", &field("name"), &sensor.name, &mut names, error);
-        let (l, h) = (scene.tank.length, scene.tank.height);
-        let (lo, hi, along) = match sensor.wall {
-            super::Wall::Left | super::Wall::Right => (0.0, h, "the height above the bottom"),
-            super::Wall::Bottom | super::Wall::Roof => (-0.5 * l, 0.5 * l, "x (tank centre 0)"),
-        };
-        if !(sensor.position.is_finite() && sensor.position >= lo && sensor.position <= hi) {
-            error(
-                &field("position"),
-                format!(
-                    "{} is off the {:?} wall: the position is {along}, in [{lo}, {hi}] m",
-                    sensor.position, sensor.wall
-                ),
-            );
-        }
-        if !(sensor.diameter.is_finite() && sensor.diameter >= 0.0 && sensor.diameter <= hi - lo) {
-            error(
-                &field("diameter"),
-                format!(
-                    "must be zero or positive and fit on the wall ({} m), got {}",
-                    hi - lo,
-                    sensor.diameter
-                ),
-            );
-        }
-    }
-}
-
 /// A probe's or sensor's name: usable in a topic (`/probes/<name>`, `/sensors/<name>`) and
 /// not taken by another of its kind.
-fn check_name(
+pub fn check_name(
     kind: &str,
     field: &str,
     name: &str,
     taken: &mut std::collections::HashSet<String>,
-    error: &mut impl FnMut(&str, String),
+    findings: &mut Findings,
 ) {
     if name.is_empty()
         || !name
             .chars()
             .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
     {
-        error(
+        findings.error(
             field,
             format!("`{name}` is not a {kind} name: use letters, digits, `_` or `-`"),
         );
     } else if !taken.insert(name.to_string()) {
-        error(field, format!("a {kind} named `{name}` already exists"));
+        findings.error(field, format!("a {kind} named `{name}` already exists"));
     }
 }

@@ -132,7 +132,7 @@ fn load_from(
     if let Some(error) = findings.iter().find(|f| f.is_error()) {
         let overridden = overrides.iter().any(|a| {
             a.split_once('=')
-                .is_some_and(|(p, _)| p.trim() == error.field)
+                .is_some_and(|(p, _)| super::check::field_within(&error.field, p.trim()))
         });
         if let Some(name) = scheme.and_then(|s| s.sets(&error.field))
             && !overridden

@@ -8,6 +8,7 @@
 //! Unknown fields are errors. Every error names the file, line, column and field path; see
 //! [`load`].
 
+pub mod blocks;
 mod bundled;
 mod check;
 mod error;
@@ -15,8 +16,9 @@ mod load;
 mod scheme_file;
 mod text;
 
+pub use blocks::{Blocks, Findings, Form, SceneBlock, Section, register_block};
 pub use bundled::{BUNDLED, bundled, bundled_scheme, use_scheme_for_bundled};
-pub use check::{Finding, MAX_ITEMS, Severity, check, lattice_neighbour_counts};
+pub use check::{Finding, MAX_ITEMS, Severity, check, check_name, lattice_neighbour_counts};
 pub use error::SceneError;
 pub use load::{
     LoadedScene, check_motion_tables, load, load_str, load_str_with_scheme, load_with_scheme,
@@ -26,38 +28,72 @@ pub use text::{Location, locate, set_value};
 
 use serde::{Deserialize, Serialize};
 
-/// A complete scene.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// A complete scene: the engine's own fields, and the blocks of the plugins it switches on
+/// (`probes`, `sensors`, `loads`, ...; see [`blocks`]).
+#[derive(Clone, Debug, PartialEq)]
 pub struct Scene {
     /// Free-text name shown in the output metadata.
-    #[serde(default)]
     pub name: String,
     /// Tank geometry.
     pub tank: TankSpec,
     /// The fluid and its initial shape.
     pub fluid: FluidSpec,
     /// Prescribed tank motion; `None` keeps the tank at rest (no motion system runs).
-    #[serde(default)]
     pub motion: Option<Motion>,
     /// The numerical scheme.
     pub scheme: Scheme,
-    /// Free-surface elevation probes.
-    #[serde(default)]
-    pub probes: Vec<ProbeSpec>,
-    /// Pressure sensors on the walls, each logged on `/sensors/<name>`
-    /// (`systems/pressure_sensors.rs`).
-    #[serde(default)]
-    pub sensors: Vec<SensorSpec>,
-    /// Log the fluid's force on each wall, on the whole tank and its moment about the pivot
-    /// on `/loads` (`systems/wall_loads.rs`).
-    #[serde(default)]
-    pub loads: bool,
     /// Output settings.
-    #[serde(default)]
     pub output: OutputSpec,
     /// Simulated end time \[s\].
     pub end_time: f64,
+    /// The plugins' blocks written at the scene's top level, by name.
+    pub blocks: Blocks,
+}
+
+const SCENE_FIELDS: &[&str] = &[
+    "name", "tank", "fluid", "motion", "scheme", "output", "end_time",
+];
+
+impl<'de> Deserialize<'de> for Scene {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Fields;
+        impl<'de> serde::de::Visitor<'de> for Fields {
+            type Value = Scene;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a scene")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<Scene, A::Error> {
+                use serde::de::Error;
+                let (mut name, mut tank, mut fluid, mut motion) = (None, None, None, None);
+                let (mut scheme, mut output, mut end_time) = (None, None, None);
+                let blocks =
+                    blocks::read_section(map, Section::Scene, SCENE_FIELDS, |key, map| {
+                        match key {
+                            "name" => name = Some(map.next_value()?),
+                            "tank" => tank = Some(map.next_value()?),
+                            "fluid" => fluid = Some(map.next_value()?),
+                            "motion" => motion = Some(map.next_value()?),
+                            "scheme" => scheme = Some(map.next_value()?),
+                            "output" => output = Some(map.next_value()?),
+                            "end_time" => end_time = Some(map.next_value()?),
+                            _ => return Ok(false),
+                        }
+                        Ok(true)
+                    })?;
+                Ok(Scene {
+                    name: name.unwrap_or_default(),
+                    tank: tank.ok_or_else(|| A::Error::missing_field("tank"))?,
+                    fluid: fluid.ok_or_else(|| A::Error::missing_field("fluid"))?,
+                    motion: motion.unwrap_or_default(),
+                    scheme: scheme.ok_or_else(|| A::Error::missing_field("scheme"))?,
+                    output: output.unwrap_or_default(),
+                    end_time: end_time.ok_or_else(|| A::Error::missing_field("end_time"))?,
+                    blocks,
+                })
+            }
+        }
+        d.deserialize_struct("Scene", SCENE_FIELDS, Fields)
+    }
 }
 
 /// The closed rectangular tank.
@@ -273,231 +309,78 @@ impl MotionSignal {
     }
 }
 
-/// The numerical scheme. Optional blocks switch systems on; `None` leaves them out.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// The numerical scheme: the engine's own numbers, and the blocks of the scheme's plugins
+/// (`viscosity`, `free_surface`, `shifting`, ...; an optional block left `None` leaves its
+/// system out).
+#[derive(Clone, Debug, PartialEq)]
 pub struct Scheme {
     /// h / Δx (paper: 1.33).
-    #[serde(default = "default_smoothing_ratio")]
     pub smoothing_ratio: f64,
     /// Reference speed of sound c₀ [m/s] (paper: 40).
-    #[serde(default = "default_sound_speed")]
     pub sound_speed: f64,
     /// Tait exponent γ (paper: 7).
-    #[serde(default = "default_gamma")]
     pub gamma: f64,
     /// Gravitational acceleration g [m/s²].
-    #[serde(default = "default_gravity")]
     pub gravity: f64,
     /// Fixed time step Δt \[s\] (paper: 1.5e-4).
     pub time_step: f64,
-    /// How the wall ghosts' pressure follows from their sources'.
-    #[serde(default)]
-    pub wall_pressure: WallPressure,
-    /// Monaghan artificial viscosity (Eqs. 8–9); `None` for none.
-    #[serde(default)]
-    pub viscosity: Option<ArtificialViscosity>,
-    /// Free-surface detection and the zero-pressure condition; `None` for none.
-    #[serde(default)]
-    pub free_surface: Option<FreeSurface>,
-    /// Periodic density re-initialisation; `None` for none.
-    #[serde(default)]
-    pub density_correction: Option<DensityCorrection>,
-    /// δ-SPH density diffusion in the continuity equation (`systems/density_diffusion.rs`);
-    /// `None` for none (the paper's scheme).
-    #[serde(default)]
-    pub density_diffusion: Option<DensityDiffusion>,
-    /// VXSPH in the free-surface layer; `None` for none.
-    #[serde(default)]
-    pub vxsph: Option<Vxsph>,
-    /// APD particle shifting in the interior (Eqs. 10–11); `None` for none.
-    #[serde(default)]
-    pub shifting: Option<Shifting>,
     /// A run stops when max |ρ/ρ₀ − 1| exceeds this bound (default 0.2: twice the 10 %
     /// compressibility WCSPH is designed for; a wall impact legitimately compresses the
     /// impacting particles by the water-hammer u/c₀, about 0.1 at the c₀ = 10 u_max rule).
-    #[serde(default = "default_density_bound")]
     pub density_bound: f64,
+    /// The scheme's plugin blocks, by name.
+    pub blocks: Blocks,
 }
 
-fn default_smoothing_ratio() -> f64 {
-    1.33
-}
-fn default_sound_speed() -> f64 {
-    40.0
-}
-fn default_gamma() -> f64 {
-    7.0
-}
-fn default_gravity() -> f64 {
-    9.81
-}
-fn default_density_bound() -> f64 {
-    0.2
-}
+const SCHEME_FIELDS: &[&str] = &[
+    "smoothing_ratio",
+    "sound_speed",
+    "gamma",
+    "gravity",
+    "time_step",
+    "density_bound",
+];
 
-/// Pressure of a wall ghost (the paper leaves it open; see `systems/free_slip_walls.rs`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub enum WallPressure {
-    /// The source's pressure plus ρ f·(r_ghost − r_source) where positive: ∂p/∂n = ρ f·n at
-    /// the walls the body force presses the fluid onto.
-    #[default]
-    BodyForce,
-    /// The source's pressure: ∂p/∂n = 0 at the wall.
-    Mirror,
-}
-
-/// Monaghan artificial viscosity Πᵢⱼ (paper Eqs. 8–9).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ArtificialViscosity {
-    /// α (paper: 0.06).
-    pub alpha: f64,
-    /// θ in the denominator r² + θh² (paper: 0.05).
-    pub theta: f64,
-}
-
-/// Free-surface detection by neighbour count.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FreeSurface {
-    /// A particle with fewer neighbours (fluid and ghost, self excluded) is on the free
-    /// surface. See `docs/scheme.md` for why the scenes use 31, not the paper's 25.
-    pub neighbour_threshold: u32,
-    /// The pressure of free-surface particles.
-    #[serde(default)]
-    pub pressure: SurfacePressure,
-}
-
-/// Pressure on the free-surface particles.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub enum SurfacePressure {
-    /// The paper's dynamic condition: ρ = ρ₀ and p = 0 on free-surface particles.
-    #[default]
-    Zero,
-    /// Detection only (for VXSPH, APD and the probes); the pressure follows from the
-    /// equation of state as in the interior.
-    EquationOfState,
-}
-
-/// Density re-initialisation.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub enum DensityCorrection {
-    /// Shepard filter ρᵢ = Σ mⱼWᵢⱼ / Σ (mⱼ/ρⱼ)Wᵢⱼ every `every` steps (Colagrossi & Landrini 2003).
-    Shepard {
-        /// Steps between two filters.
-        every: u32,
-    },
-}
-
-/// δ-SPH density diffusion (Molteni & Colagrossi 2009, Fourtakas et al. 2019's form).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DensityDiffusion {
-    /// δ (0.1 is the usual choice).
-    pub delta: f64,
-}
-
-/// Velocity-updated XSPH in the free-surface layer.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Vxsph {
-    /// ε in uᵢ ← uᵢ + ε Σ (mⱼ/ρ̄ᵢⱼ)(uⱼ − uᵢ)Wᵢⱼ, applied every step (the scenes use 0.02; see
-    /// `docs/scheme.md` for the damping measured against ε).
-    pub epsilon: f64,
-}
-
-/// The APD velocity coefficient of Eq. 10.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum ApdVelocity {
-    /// The paper's local velocity variance u_c = |Σ(uᵢ − uⱼ)Wᵢⱼ / ΣWᵢⱼ| (Eq. 11).
-    Local,
-    /// The global maximum speed u_max over the fluid (Eq. 10 as first published).
-    Global,
-}
-
-/// Artificial particle displacement (Shadloo et al. 2011) in the interior.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Shifting {
-    /// Which velocity scales the displacement.
-    pub velocity: ApdVelocity,
-    /// β of Eq. 10 (0.01–0.05 with the global speed; the local form needs none, so 1).
-    pub beta: f64,
-    /// Largest displacement per step, as a fraction of Δx (not in the paper: a safety bound
-    /// against the 1/r² term where neighbours crowd; 0 for none).
-    #[serde(default = "default_max_shift")]
-    pub max_shift: f64,
-    /// Which pair pass takes the sums of Eqs. 10 and 11, and so which velocities Eq. 11 reads
-    /// (the paper does not say in which order VXSPH and APD act).
-    #[serde(default)]
-    pub pass: ShiftingPass,
-}
-
-/// Where APD's pair sums are taken (`systems/apd.rs`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub enum ShiftingPass {
-    /// A pass of their own after VXSPH: the local velocity variance (Eq. 11) reads the
-    /// velocities VXSPH has just smoothed in the free-surface layer.
-    #[default]
-    AfterVxsph,
-    /// The free-surface count's pass, on the corrected state before VXSPH: both corrections
-    /// then read the same state, and the step walks its pairs once fewer (the count is one
-    /// of APD's sums). With the global speed (Eq. 10) the results are those of `AfterVxsph`
-    /// to the last bit; with the local one, Eq. 11 reads the velocities before VXSPH.
-    WithFreeSurface,
-}
-
-fn default_max_shift() -> f64 {
-    0.05
-}
-
-/// A free-surface elevation probe (the paper's definition, unless `surface` says otherwise).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ProbeSpec {
-    /// Name; the probe is logged on `/probes/<name>`.
-    pub name: String,
-    /// Probe centre x \[m\], tank frame (centre at 0).
-    pub x: f64,
-    /// Window width \[m\]: free-surface particles with |x − centre| ≤ width/2 are averaged.
-    #[serde(default = "default_probe_width")]
-    pub width: f64,
-    /// The surface lies this many spacings above the mean centre of the surface particles
-    /// (0.5: a particle's area extends half a spacing above its centre; 0: the paper's raw mean).
-    #[serde(default = "default_surface_offset")]
-    pub surface_offset: f64,
-    /// Which free-surface particles of the window count (default: all, the paper's).
-    #[serde(default)]
-    pub surface: ProbeSurface,
-}
-
-/// Which free-surface particles in a probe's window make its reading.
-#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
-pub enum ProbeSurface {
-    /// Every free-surface particle in the window (the paper's definition). A detached
-    /// particle (a droplet, a film left on the roof) in the window counts too.
-    #[default]
-    All,
-    /// Only those of the water column standing on the tank bottom, as a wave gauge sees it:
-    /// the particles of a band around the window (`gap` spacings wider on each side, so
-    /// that a window one spacing wide still sees an unbroken column) taken upwards from the
-    /// bottom, the column ending at the first vertical gap wider than `gap` spacings;
-    /// droplets and roof films above the gap do not count, and with no surface particle of
-    /// the column in the window its highest particle there (else its top) stands in.
-    Connected {
-        /// Widest vertical gap inside the column, in particle spacings (above 1: the rows
-        /// of a settled column lie one spacing apart).
-        gap: f64,
-    },
-}
-
-fn default_probe_width() -> f64 {
-    0.02
-}
-fn default_surface_offset() -> f64 {
-    0.5
+impl<'de> Deserialize<'de> for Scheme {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Fields;
+        impl<'de> serde::de::Visitor<'de> for Fields {
+            type Value = Scheme;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a scheme")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<Scheme, A::Error> {
+                let mut numbers = [None::<f64>; SCHEME_FIELDS.len()];
+                let blocks =
+                    blocks::read_section(map, Section::Scheme, SCHEME_FIELDS, |key, map| {
+                        match SCHEME_FIELDS.iter().position(|n| *n == key) {
+                            Some(i) => numbers[i] = Some(map.next_value()?),
+                            None => return Ok(false),
+                        }
+                        Ok(true)
+                    })?;
+                let [
+                    smoothing_ratio,
+                    sound_speed,
+                    gamma,
+                    gravity,
+                    time_step,
+                    density_bound,
+                ] = numbers;
+                Ok(Scheme {
+                    smoothing_ratio: smoothing_ratio.unwrap_or(1.33),
+                    sound_speed: sound_speed.unwrap_or(40.0),
+                    gamma: gamma.unwrap_or(7.0),
+                    gravity: gravity.unwrap_or(9.81),
+                    time_step: time_step
+                        .ok_or_else(|| serde::de::Error::missing_field("time_step"))?,
+                    density_bound: density_bound.unwrap_or(0.2),
+                    blocks,
+                })
+            }
+        }
+        d.deserialize_struct("Scheme", SCHEME_FIELDS, Fields)
+    }
 }
 
 /// A wall of the tank.
@@ -511,22 +394,6 @@ pub enum Wall {
     Bottom,
     /// The roof, z = H.
     Roof,
-}
-
-/// A pressure sensor flush with a wall.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SensorSpec {
-    /// Name; the sensor is logged on `/sensors/<name>`.
-    pub name: String,
-    /// The wall it sits on.
-    pub wall: Wall,
-    /// Where along the wall its centre is \[m\]: the height above the bottom on a side
-    /// wall, x (tank centre 0) on the bottom or the roof.
-    pub position: f64,
-    /// Diameter of its face \[m\]: the reading averages the pressure over it (0: a point).
-    #[serde(default)]
-    pub diameter: f64,
 }
 
 /// How often the sensors and the loads are logged.
@@ -579,6 +446,35 @@ impl Default for OutputSpec {
 }
 
 impl Scene {
+    /// The block of type `T`, in whichever section it is written.
+    pub fn get<T: SceneBlock>(&self) -> Option<&T> {
+        self.blocks_of::<T>().get()
+    }
+
+    /// The block of type `T`, to change in place.
+    pub fn get_mut<T: SceneBlock>(&mut self) -> Option<&mut T> {
+        self.blocks_of_mut::<T>().get_mut()
+    }
+
+    /// Sets (`Some`) or removes (`None`) the block of type `T`.
+    pub fn set<T: SceneBlock>(&mut self, block: Option<T>) {
+        self.blocks_of_mut::<T>().set(block);
+    }
+
+    fn blocks_of<T: SceneBlock>(&self) -> &Blocks {
+        match T::SECTION {
+            Section::Scheme => &self.scheme.blocks,
+            Section::Scene => &self.blocks,
+        }
+    }
+
+    fn blocks_of_mut<T: SceneBlock>(&mut self) -> &mut Blocks {
+        match T::SECTION {
+            Section::Scheme => &mut self.scheme.blocks,
+            Section::Scene => &mut self.blocks,
+        }
+    }
+
     /// Smoothing length h = ratio · Δx.
     pub fn smoothing_length(&self) -> f64 {
         self.scheme.smoothing_ratio * self.fluid.spacing

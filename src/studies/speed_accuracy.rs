@@ -10,7 +10,11 @@
 //! variants are the corrections, the pass APD's sums are taken in, and the surface condition.
 
 use crate::plot::{Figure, Panel, Series};
-use crate::scene::{Scene, ShiftingPass, SurfacePressure};
+use crate::scene::Scene;
+use crate::systems::apd::{Shifting, ShiftingPass};
+use crate::systems::density_correction::DensityCorrection;
+use crate::systems::free_surface::{FreeSurfaceDetection, SurfacePressure};
+use crate::systems::vxsph::VxsphSpec;
 use crate::validation::Level;
 use crate::validation::cases::free_decay;
 use std::fmt::Write as _;
@@ -55,24 +59,24 @@ impl Variant {
     }
 
     fn apply(self, scene: &mut Scene) {
-        let s = &mut scene.scheme;
+        let s = scene;
         match self {
             Self::Recommended => {}
             Self::PaperSurface => {
-                if let Some(fs) = s.free_surface.as_mut() {
+                if let Some(fs) = s.get_mut::<FreeSurfaceDetection>() {
                     fs.pressure = SurfacePressure::Zero;
                 }
             }
             Self::SharedShiftingPass => {
-                if let Some(sh) = s.shifting.as_mut() {
+                if let Some(sh) = s.get_mut::<Shifting>() {
                     sh.pass = ShiftingPass::WithFreeSurface;
                 }
             }
-            Self::NoShifting => s.shifting = None,
+            Self::NoShifting => s.set::<Shifting>(None),
             Self::NoCorrections => {
-                s.shifting = None;
-                s.vxsph = None;
-                s.density_correction = None;
+                s.set::<Shifting>(None);
+                s.set::<VxsphSpec>(None);
+                s.set::<DensityCorrection>(None);
             }
         }
     }

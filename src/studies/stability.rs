@@ -9,7 +9,11 @@ use crate::fluid::Fluid;
 use crate::math::{narrow2, wide};
 use crate::particles::ParticleStore;
 use crate::plot::{Figure, Panel, Series};
-use crate::scene::{ApdVelocity, Motion, Scene, bundled};
+use crate::scene::{Motion, Scene, bundled};
+use crate::systems::apd::{ApdVelocity, Shifting};
+use crate::systems::continuity_momentum::ArtificialViscosity;
+use crate::systems::density_correction::DensityCorrection;
+use crate::systems::free_surface::FreeSurfaceDetection;
 use crate::validation::cases::settled_level::{GLOBAL_BETA, local_against_global};
 use crate::validation::{Level, run_scene};
 use std::fmt::Write as _;
@@ -47,13 +51,13 @@ pub const VARIANTS: [Variant; 13] = [
     Variant {
         label: "no shifting",
         scene: "case1.ron",
-        apply: |s| s.scheme.shifting = None,
+        apply: |s| s.set::<Shifting>(None),
     },
     Variant {
         label: "global APD (u_max, β = 0.05)",
         scene: "case1.ron",
         apply: |s| {
-            if let Some(sh) = s.scheme.shifting.as_mut() {
+            if let Some(sh) = s.get_mut::<Shifting>() {
                 sh.velocity = ApdVelocity::Global;
                 sh.beta = GLOBAL_BETA;
             }
@@ -62,18 +66,18 @@ pub const VARIANTS: [Variant; 13] = [
     Variant {
         label: "no density correction",
         scene: "case1.ron",
-        apply: |s| s.scheme.density_correction = None,
+        apply: |s| s.set::<DensityCorrection>(None),
     },
     Variant {
         label: "no artificial viscosity",
         scene: "case1.ron",
-        apply: |s| s.scheme.viscosity = None,
+        apply: |s| s.set::<ArtificialViscosity>(None),
     },
     Variant {
         label: "α = 0.005 (too small)",
         scene: "case1.ron",
         apply: |s| {
-            if let Some(v) = s.scheme.viscosity.as_mut() {
+            if let Some(v) = s.get_mut::<ArtificialViscosity>() {
                 v.alpha = 0.005;
             }
         },
@@ -105,7 +109,7 @@ pub const VARIANTS: [Variant; 13] = [
         label: "free-surface threshold 40 (too high)",
         scene: "case1.ron",
         apply: |s| {
-            if let Some(fs) = s.scheme.free_surface.as_mut() {
+            if let Some(fs) = s.get_mut::<FreeSurfaceDetection>() {
                 fs.neighbour_threshold = 40;
             }
         },
@@ -114,7 +118,7 @@ pub const VARIANTS: [Variant; 13] = [
         label: "free-surface threshold 15 (too low)",
         scene: "case1.ron",
         apply: |s| {
-            if let Some(fs) = s.scheme.free_surface.as_mut() {
+            if let Some(fs) = s.get_mut::<FreeSurfaceDetection>() {
                 fs.neighbour_threshold = 15;
             }
         },

@@ -104,7 +104,9 @@ fn run(level: Level, depth: f64) -> CaseRun {
     } = measure(&scene, end);
     // Damping expected from the artificial viscosity alone: its kinematic viscosity
     // ν = αhc₀/8 (Monaghan 2005, 2-D) damps a wave at 2νk² (Lamb 1932, §348).
-    let alpha = scene.scheme.viscosity.map_or(0.0, |v| v.alpha);
+    let alpha = scene
+        .get::<crate::systems::continuity_momentum::ArtificialViscosity>()
+        .map_or(0.0, |v| v.alpha);
     let nu = alpha * scene.smoothing_length() * scene.scheme.sound_speed / 8.0;
     let k1 = tank.wavenumber(1);
     let expected_decay = (-2.0 * nu * k1 * k1 * 2.0 * std::f64::consts::PI / omega1).exp();

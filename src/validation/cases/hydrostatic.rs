@@ -107,7 +107,9 @@ pub fn run(level: Level) -> CaseRun {
             "Δx = {spacing} m, Δt = {:.3e} s, {end} s simulated, free-surface pressure {:?} \
              (the paper's scenes' setting).",
             scene.scheme.time_step,
-            scene.scheme.free_surface.as_ref().map(|f| f.pressure)
+            scene
+                .get::<crate::systems::free_surface::FreeSurfaceDetection>()
+                .map(|f| f.pressure)
         )],
         failure: run.failure.map(|d| d.to_string()),
     }

@@ -2,7 +2,7 @@
 //! centre) of the Case 1 tank: the probe against linear theory started the way the engine
 //! starts (fluid at rest relative to the tank).
 
-use super::{at_spacing, pairs, probe, steps_per_sample};
+use super::{at_spacing, pairs, probe, probes, steps_per_sample};
 use crate::plot::{Figure, Panel, Series};
 use crate::scene::{FluidBody, Motion, MotionSignal, bundled};
 use crate::validation::linear_theory::{RectangularTank, Start};
@@ -92,7 +92,7 @@ fn run(level: Level, omega: f64, forcing: Forcing) -> CaseRun {
         }
         _ => unreachable!("the linear scenes sway or roll harmonically"),
     };
-    let s = scene.probes[0].x + 0.5 * scene.tank.length;
+    let s = probes(&scene)[0].x + 0.5 * scene.tank.length;
     let every = steps_per_sample(&scene, 0.01);
     let (mut t, mut sph, mut theory) = (vec![], vec![], vec![]);
     let run = run_scene(&scene, end, |sim| {

@@ -13,7 +13,7 @@ mod sway_sloshing;
 use super::Case;
 use crate::scene::Scene;
 use crate::simulation::Simulation;
-use crate::systems::elevation_probe::ProbeReadings;
+use crate::systems::elevation_probe::{ProbeReadings, Probes};
 
 /// Every case, in report order.
 pub fn all() -> Vec<Case> {
@@ -122,9 +122,16 @@ pub fn select(names: &[String]) -> Result<Vec<Case>, String> {
 pub fn at_spacing(scene: &mut Scene, spacing: f64) {
     scene.scheme.time_step *= spacing / scene.fluid.spacing;
     scene.fluid.spacing = spacing;
-    for p in &mut scene.probes {
-        p.width = p.width.max(spacing);
+    if let Some(probes) = scene.get_mut::<Probes>() {
+        for p in &mut probes.0 {
+            p.width = p.width.max(spacing);
+        }
     }
+}
+
+/// The scene's elevation probes (none if it has no `probes`).
+pub fn probes(scene: &Scene) -> &[crate::systems::elevation_probe::ProbeSpec] {
+    scene.get::<Probes>().map_or(&[], |p| &p.0)
 }
 
 /// Steps between samples for a sampling interval of `every` seconds (at least 1).

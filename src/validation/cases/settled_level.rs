@@ -5,7 +5,8 @@
 use super::{at_spacing, pairs, steps_per_sample};
 use crate::particles::ParticleStore;
 use crate::plot::{Figure, Panel, Series};
-use crate::scene::{ApdVelocity, FluidBody, Scene, bundled};
+use crate::scene::{FluidBody, Scene, bundled};
+use crate::systems::apd::ApdVelocity;
 use crate::tank::Tank;
 use crate::validation::measure::surface_level;
 use crate::validation::signal::mean;
@@ -85,7 +86,9 @@ pub(crate) fn local_against_global(spacing: f64, end: f64) -> LocalAgainstGlobal
     };
     let with = |velocity: ApdVelocity, beta: f64| {
         let mut s = scene.clone();
-        let shifting = s.scheme.shifting.as_mut().expect("the dam break shifts");
+        let shifting = s
+            .get_mut::<crate::systems::apd::Shifting>()
+            .expect("the dam break shifts");
         shifting.velocity = velocity;
         shifting.beta = beta;
         history(&s, end)

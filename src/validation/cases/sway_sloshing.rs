@@ -164,7 +164,11 @@ fn run(level: Level, file: &str) -> CaseRun {
         })
         .collect();
     let mut history = Panel::new(
-        format!("{} — probe at x = {} m", base.name, base.probes[0].x),
+        format!(
+            "{} — probe at x = {} m",
+            base.name,
+            super::probes(&base)[0].x
+        ),
         "t [s]",
         "ζ [m]",
     );
