@@ -41,7 +41,7 @@ pub mod workers;
 pub mod systems;
 
 pub use schedule::{EvalSet, Evaluation, NeighbourSearch, SearchSet, Step, StepSet};
-pub use simulation::{Plugin, Simulation};
+pub use simulation::{Plugin, PluginSet, Simulation};
 
 /// The names most users and plugin authors need.
 pub mod prelude {
@@ -56,7 +56,7 @@ pub mod prelude {
     };
     pub use crate::scene::Scene;
     pub use crate::schedule::{EvalSet, Evaluation, NeighbourSearch, SearchSet, Step, StepSet};
-    pub use crate::simulation::{Plugin, Simulation};
+    pub use crate::simulation::{Plugin, PluginSet, Simulation};
     pub use crate::tank::{Tank, TankKinematics, WallContacts};
     pub use bevy_ecs::prelude::*;
 }

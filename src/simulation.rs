@@ -24,7 +24,7 @@ use bevy_ecs::system::ScheduleSystem;
 
 /// A unit of functionality: adds resources and systems to a simulation. Every stock system
 /// (`systems/`) is one, and so is a user's extension.
-pub trait Plugin {
+pub trait Plugin: std::any::Any {
     /// Adds the plugin's resources and systems.
     fn build(&self, sim: &mut Simulation);
 
@@ -34,6 +34,66 @@ pub trait Plugin {
             .rsplit("::")
             .next()
             .unwrap_or("plugin")
+    }
+}
+
+/// An ordered list of plugins to build, in which one plugin can be replaced or left out by
+/// its type before anything is built (as Avian's plugin groups): the stock set of a scene is
+/// [`Simulation::from_scene_with`]'s argument.
+#[derive(Default)]
+pub struct PluginSet(Vec<Box<dyn Plugin>>);
+
+impl PluginSet {
+    /// A set of these plugins, built in this order.
+    pub fn new(plugins: Vec<Box<dyn Plugin>>) -> Self {
+        Self(plugins)
+    }
+
+    /// True if a plugin of type `P` is in the set.
+    pub fn contains<P: Plugin>(&self) -> bool {
+        self.position::<P>().is_some()
+    }
+
+    /// Leaves the plugin of type `P` out; nothing happens if the set has none.
+    pub fn disable<P: Plugin>(&mut self) -> &mut Self {
+        if let Some(k) = self.position::<P>() {
+            self.0.remove(k);
+        }
+        self
+    }
+
+    /// Builds `with` where the plugin of type `P` would have been built.
+    ///
+    /// # Panics
+    /// If the set has no plugin of type `P` (the scene does not switch it on): a
+    /// replacement that would silently not happen is a bug in the caller.
+    pub fn replace<P: Plugin>(&mut self, with: impl Plugin) -> &mut Self {
+        let k = self.position::<P>().unwrap_or_else(|| {
+            panic!(
+                "no {} to replace in this plugin set",
+                std::any::type_name::<P>()
+            )
+        });
+        self.0[k] = Box::new(with);
+        self
+    }
+
+    /// Appends a plugin, built after the others.
+    pub fn add(&mut self, plugin: impl Plugin) -> &mut Self {
+        self.0.push(Box::new(plugin));
+        self
+    }
+
+    /// The plugins' names, in build order.
+    pub fn names(&self) -> Vec<&'static str> {
+        self.0.iter().map(|p| p.name()).collect()
+    }
+
+    fn position<P: Plugin>(&self) -> Option<usize> {
+        let id = std::any::TypeId::of::<P>();
+        self.0
+            .iter()
+            .position(|p| (&**p as &dyn std::any::Any).type_id() == id)
     }
 }
 
@@ -118,8 +178,16 @@ impl Simulation {
 
     /// The full simulation of a scene: the core plus the stock plugins the scene switches on.
     pub fn from_scene(scene: &Scene) -> Self {
+        Self::from_scene_with(scene, |_| {})
+    }
+
+    /// As [`Simulation::from_scene`], with the stock plugin set changed by `edit` before it
+    /// is built: `|set| { set.replace::<FreeSlipWallsPlugin>(MyWalls).disable::<VxsphPlugin>(); }`.
+    pub fn from_scene_with(scene: &Scene, edit: impl FnOnce(&mut PluginSet)) -> Self {
+        let mut set = PluginSet::new(crate::systems::plugins_for(scene));
+        edit(&mut set);
         let mut sim = Self::core(scene);
-        for plugin in crate::systems::plugins_for(scene) {
+        for plugin in set.0 {
             sim.add_boxed_plugin(plugin);
         }
         sim
