@@ -64,7 +64,7 @@ impl QuinticKernel {
     ///
     /// 1/r is formed on its own and multiplied in, rather than dividing W′(r) by r: the
     /// division then starts as soon as r is known, beside the polynomial, which shortens the
-    /// dependency chain the pair loops run at (docs/performance.md).
+    /// dependency chain the pair loops run at (docs/notes/performance-journal.md).
     #[inline(always)]
     pub fn gradient(&self, r_ij: Vec2, r: Real) -> Vec2 {
         if r <= 0.0 {

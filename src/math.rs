@@ -6,7 +6,7 @@
 //! f32 -- …`), 14 % faster on Case 1. Everything that accumulates over the run or over the
 //! particles stays `f64` in both builds: the clock, the scene's parameters, the tank motion,
 //! the run statistics, the probes and the validation's analysis. Why positions are kept in
-//! `f64`, and why `f32` is not the default: `docs/performance.md`, "Precision".
+//! `f64`, and why `f32` is not the default: `docs/notes/performance-journal.md`, "Precision".
 
 /// The floating-point type of every particle quantity.
 #[cfg(feature = "f32")]
@@ -48,7 +48,7 @@ pub fn wide2(v: Vec2) -> glam::DVec2 {
 
 /// A position \[m\], tank frame: `f64` in both builds. Its per-step increments (an APD
 /// shift of 10⁻⁹ m, a slow particle's 10⁻⁷ m) are at or below an f32 position's rounding
-/// unit, and f32 positions changed the results (`docs/performance.md`, "Precision"). Pair
+/// unit, and f32 positions changed the results (`docs/notes/performance-journal.md`, "Precision"). Pair
 /// loops form rᵢⱼ in `f64` and go on in [`Real`].
 pub type Point = glam::DVec2;
 

@@ -15,7 +15,7 @@
 //! benches side by side ran twice as long as without keepers. Alone, a keeper's core is
 //! busy for the whole step, at about the CPU time rayon's own idle spinning and futex calls
 //! cost before; between steps (output, checkpoints) the workers sleep as before. Nothing
-//! changes in what is computed (docs/performance.md, "Workers kept awake through the step":
+//! changes in what is computed (docs/notes/performance-journal.md, "Workers kept awake through the step":
 //! Case 1 on two threads 9–24 % faster, batch by batch).
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};

@@ -23,7 +23,7 @@
 //! shift, after VXSPH, so that Eq. 11 reads the smoothed velocities; or, with
 //! `pass: WithFreeSurface`, in `StepSet::FreeSurface` in place of the detection's count, from
 //! the corrected state before VXSPH, since the count Nᵢ is one of these sums: the step then
-//! walks its pairs once fewer (docs/performance.md).
+//! walks its pairs once fewer (docs/notes/performance-journal.md).
 
 use crate::clock::SimClock;
 use crate::neighbours::NeighbourGrid;

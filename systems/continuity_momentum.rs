@@ -101,7 +101,7 @@ struct PairTerm {
 /// What one side of a pair contributes, packed per particle before the pair loop, with
 /// its pressure term pᵢ/ρᵢ² and volume mᵢ/ρᵢ (two divisions per particle instead of per
 /// pair): a neighbour's fields are then one array entry, one bounds check
-/// (docs/performance.md, "Pair bodies by value").
+/// (docs/notes/performance-journal.md, "Pair bodies by value").
 #[derive(Clone, Copy, Debug, Default, bytemuck::Zeroable, bytemuck::Pod)]
 #[repr(C)]
 struct Side {
@@ -183,7 +183,7 @@ impl PairTerm {
     #[inline(always)]
     fn of(k: &Constants, a: Side, b: Side, r_ij: Vec2, r: Real) -> Self {
         // Π's denominator uses r² as computed, not r·r after the square root: the loop
-        // runs at the latency of its longest chain (docs/performance.md).
+        // runs at the latency of its longest chain (docs/notes/performance-journal.md).
         let r2 = r_ij.length_squared();
         let grad = k.kernel.gradient(r_ij, r);
         let u_ij = a.vel - b.vel;
@@ -191,7 +191,7 @@ impl PairTerm {
         // Πᵢⱼ = −α μᵢⱼ (cᵢ + cⱼ)/(ρᵢ + ρⱼ), μᵢⱼ = h uᵢⱼ·rᵢⱼ/(r² + θh²), one division; zero
         // for receding pairs through min(uᵢⱼ·rᵢⱼ, 0), without a branch: whether a pair
         // approaches is a coin toss in a moving flow, and a mispredicted branch costs more
-        // than the division (docs/performance.md, "Pair bodies by value").
+        // than the division (docs/notes/performance-journal.md, "Pair bodies by value").
         let pi_ij =
             -k.alpha * k.h * dot.min(0.0) * (a.c + b.c) / ((r2 + k.theta_h2) * (a.rho + b.rho));
         Self {

@@ -5,7 +5,7 @@
 //! With `--rounds` and several thread counts, the rounds alternate the counts (1, 2, 1, 2,
 //! ...), each from a fresh simulation, so that a shared host's drift between minutes falls
 //! on every count alike; the line then carries each count's medians and the median of the
-//! rounds' ratios, the figures docs/performance.md quotes.
+//! rounds' ratios, the figures docs/notes/performance-journal.md quotes.
 
 use super::load_scene;
 use crate::checkpoint::Checkpoint;

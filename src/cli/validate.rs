@@ -5,7 +5,7 @@
 //! With `--jobs J` the cases run J at a time, each on its share of the threads: the results
 //! do not depend on the thread count (the pair loops' fixed order), and on two cores two
 //! cases on one worker each finish the quick suite sooner than one case at a time on both
-//! (a case's own two-thread speed-up is about 1.6, docs/performance.md). The cases then
+//! (a case's own two-thread speed-up is about 1.6, docs/notes/performance-journal.md). The cases then
 //! start longest first, by the time each took when it last ran into the same folder.
 
 use crate::validation::{self, cases, report};

@@ -9,7 +9,7 @@
 //! free-surface count, APD) walk these short lists instead of scanning the cell blocks
 //! again: the blocks hold about 3.5 times more candidates than neighbours, and that
 //! rejection test, unpredictable for the branch predictor, was most of the cost (see
-//! docs/performance.md). The lists are compressed rows (each particle's entries back to
+//! docs/notes/performance-journal.md). The lists are compressed rows (each particle's entries back to
 //! back, no fixed stride) in blocks of [`LIST_BLOCK`] consecutive slots, one buffer per
 //! block, so that the blocks are built in parallel in one scan and a particle's lists cost
 //! what its neighbours need (2 bytes each, offsets from the particle's slot: `lists`), not
@@ -487,13 +487,13 @@ impl NeighbourGrid {
     /// r²)` (a fluid particle and a ghost): the pair bodies decide themselves what a pair
     /// beyond the support (r² ≥ support², or r² = 0) adds, which lets a cheap body add it
     /// without a branch (the free-surface count: in developed flow the in-support test is a
-    /// coin the branch predictor cannot learn, docs/performance.md).
+    /// coin the branch predictor cannot learn, docs/notes/performance-journal.md).
     ///
     /// Pass the bodies as `move` closures holding copies (slices, constants, the
     /// [`Self::support_test`]), not references: the traversal, a function of its own per
     /// column task, then holds them in its own frame, where the compiler knows that the
     /// stores to sⱼ cannot change them; what a body reaches through a captured reference it
-    /// must load again, with its bounds checks, after every such store (docs/performance.md,
+    /// must load again, with its bounds checks, after every such store (docs/notes/performance-journal.md,
     /// "Pair bodies by value": a quarter of the rates pass).
     ///
     /// Parallel without locks and deterministic: a particle's fluid neighbours lie in its own

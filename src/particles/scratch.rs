@@ -4,7 +4,7 @@
 //! rates' packed sides, APD's pair sums, VXSPH's layer, the Shepard filter's densities, the
 //! re-sort's keys. Held in each pass's own resource they add up (about 150 bytes per
 //! particle); taken from one shared buffer they cost the largest of them, about 56
-//! (docs/performance.md, "Memory: the passes share one scratch").
+//! (docs/notes/performance-journal.md, "Memory: the passes share one scratch").
 //!
 //! A system takes typed slices with [`SlotScratch::parts`]. They borrow the resource, so
 //! none outlives the system run that took it: what a pass must keep for a later system

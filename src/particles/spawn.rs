@@ -104,7 +104,7 @@ fn initial_roll(scene: &Scene) -> f64 {
 /// order at the first sort by cell, and stays close to it while the particles stay near
 /// where they started: the per-step gather into the cell-sorted store and the write-back
 /// run almost sequentially instead of jumping a lattice column's height of cells at every
-/// particle (docs/performance.md, "Scaling"). The ids, which order the particles within a
+/// particle (docs/notes/performance-journal.md, "Scaling"). The ids, which order the particles within a
 /// cell (the sort by cell is stable in id order) and so every sum, keep the lattice's
 /// column-major order, so the simulated state is that of a spawn in lattice order to the
 /// last bit; only a sum taken along the query's walk (the elevation probe's mean) adds in

@@ -63,7 +63,7 @@ pub struct FieldView<'a> {
 impl FieldView<'_> {
     /// The same view with every field cut to the length of `pos`, so that in a pair loop
     /// the one bounds check of `pos[j]` covers every field (the compiler then drops the
-    /// others, which shortens the loop body: docs/performance.md).
+    /// others, which shortens the loop body: docs/notes/performance-journal.md).
     #[inline(always)]
     pub fn trimmed(&self) -> Self {
         let n = self.pos.len();
