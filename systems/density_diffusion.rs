@@ -1,17 +1,27 @@
-//! δ-SPH density diffusion in the continuity equation (Molteni & Colagrossi 2009), in the
-//! form of Fourtakas et al. 2019 that diffuses only the dynamic part of the density:
+//! δ-SPH density diffusion in the continuity equation (Molteni & Colagrossi 2009):
 //!
-//! Dρᵢ/Dt += δ h c₀ Σⱼ 2 (ρⱼᵢ − ρⱼᵢᴴ) (−rᵢⱼ·∇ᵢWᵢⱼ)/(rᵢⱼ² + η²) Vⱼ,  Vⱼ = mⱼ/ρⱼ,
+//! Dρᵢ/Dt += δ h c₀ Σⱼ 2 (ρⱼᵢ − ρⱼᵢ*) (−rᵢⱼ·∇ᵢWᵢⱼ)/(rᵢⱼ² + η²) Vⱼ,  Vⱼ = mⱼ/ρⱼ,
 //!
-//! with ρⱼᵢ = ρⱼ − ρᵢ and ρⱼᵢᴴ = (ρᵢ/cᵢ²) f·(rⱼ − rᵢ) the hydrostatic density difference
-//! under the body force f at particle i ([`TankKinematics::body_force_at`]: gravity and the tank's
-//! fictitious forces), η² = 0.01h². Since −rᵢⱼ·∇ᵢWᵢⱼ ≥ 0, a neighbour denser than the
-//! hydrostatic field makes a particle denser: the term smooths the density's acoustic
-//! noise, and a fluid at rest in hydrostatic balance (ρⱼᵢ = ρⱼᵢᴴ to first order) feels none,
-//! which Molteni & Colagrossi's plain ρⱼ − ρᵢ would turn into a spurious flow towards the
-//! free surface. It acts between fluid particles only: the wall ghosts carry their sources'
-//! density, not its hydrostatic continuation, and would diffuse the bottom layer's density
-//! upwards (as DualSPHysics, which applies it to fluid pairs only).
+//! with ρⱼᵢ = ρⱼ − ρᵢ, η² = 0.01h², and ρⱼᵢ* the part of the difference the term leaves
+//! alone ([`DiffusionForm`]). Since −rᵢⱼ·∇ᵢWᵢⱼ ≥ 0, a neighbour denser than expected makes a
+//! particle denser: the term smooths the density's acoustic noise. Molteni & Colagrossi's
+//! plain ρⱼᵢ* = 0 would diffuse the hydrostatic gradient itself and drive a spurious flow
+//! towards the free surface, so:
+//!
+//! * **Antuono et al. 2010** (the default): ρⱼᵢ* = ½(∇ρᵢᴸ + ∇ρⱼᴸ)·(rⱼ − rᵢ), with the
+//!   renormalised gradients ∇ρᵢᴸ = (Mᵢᵀ)⁻¹ Σⱼ (ρⱼ − ρᵢ) ∇ᵢWᵢⱼ Vⱼ,
+//!   Mᵢ = Σⱼ (rⱼ − rᵢ) ⊗ ∇ᵢWᵢⱼ Vⱼ, exact for a linear field even where the free surface cuts
+//!   the kernel: any linear density field, the hydrostatic one included, feels none. The
+//!   wall ghosts take part, with their sources' density continued hydrostatically to the
+//!   ghost's place. One pair pass for the gradients, one for the term.
+//! * **Fourtakas et al. 2019**: ρⱼᵢ* = (ρᵢ/cᵢ²) f·(rⱼ − rᵢ), the hydrostatic difference under
+//!   the body force f at particle i ([`TankKinematics::body_force_at`]), between fluid
+//!   particles only; one pass.
+//!
+//! Neither is in a shipped scheme yet: within a kernel's reach of the free surface the
+//! settled WCSPH density profile is not linear (the rows under the surface stand up to 8 %
+//! apart, the top row closer), both forms diffuse that kink, and the top rows sink towards
+//! the ones below, steadily, in a tank at rest (`docs/scheme.md`, "Density diffusion").
 //!
 //! Its own pair pass after the rates (`EvalSet::Rates`): a scene without it pays nothing.
 
@@ -27,6 +37,23 @@ use crate::scene::{Findings, SceneBlock, Section};
 pub struct DensityDiffusionSpec {
     /// δ (0.1 is the usual choice).
     pub delta: f64,
+    /// What the density difference of a pair is measured against.
+    #[serde(default)]
+    pub form: DiffusionForm,
+}
+
+/// What the diffusion leaves alone: the part of a pair's density difference it subtracts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize)]
+pub enum DiffusionForm {
+    /// Antuono et al. 2010: the difference the renormalised density gradients of the two
+    /// particles predict, ½(∇ρᵢᴸ + ∇ρⱼᴸ)·(rⱼ − rᵢ): any linear density field, the
+    /// hydrostatic one included, feels none, next to the free surface too.
+    #[default]
+    Antuono,
+    /// Fourtakas et al. 2019: the hydrostatic difference (ρᵢ/cᵢ²) f·(rⱼ − rᵢ) under the
+    /// body force; one pair pass fewer, but next to the free surface the settled density
+    /// profile is not the hydrostatic line and the layer under the surface sinks.
+    Fourtakas,
 }
 
 impl SceneBlock for DensityDiffusionSpec {
@@ -45,6 +72,7 @@ impl SceneBlock for DensityDiffusionSpec {
     fn plugin(&self, _scene: &Scene) -> Option<Box<dyn Plugin>> {
         Some(Box::new(DensityDiffusionPlugin {
             delta: self.delta as Real,
+            form: self.form,
         }))
     }
 }
@@ -53,6 +81,8 @@ impl SceneBlock for DensityDiffusionSpec {
 pub struct DensityDiffusionPlugin {
     /// δ (0.1 in Molteni & Colagrossi and most δ-SPH work).
     pub delta: Real,
+    /// What a pair's density difference is measured against.
+    pub form: DiffusionForm,
 }
 
 /// δ as a resource.
@@ -65,12 +95,19 @@ pub struct DensityDiffusion {
 impl Plugin for DensityDiffusionPlugin {
     fn build(&self, sim: &mut Simulation) {
         sim.insert_resource(DensityDiffusion { delta: self.delta });
-        sim.add_systems(
-            Evaluation,
-            diffuse_density
-                .after(super::continuity_momentum::continuity_momentum)
-                .in_set(EvalSet::Rates),
-        );
+        let after_rates = super::continuity_momentum::continuity_momentum;
+        match self.form {
+            DiffusionForm::Antuono => sim.add_systems(
+                Evaluation,
+                diffuse_density_renormalised
+                    .after(after_rates)
+                    .in_set(EvalSet::Rates),
+            ),
+            DiffusionForm::Fourtakas => sim.add_systems(
+                Evaluation,
+                diffuse_density.after(after_rates).in_set(EvalSet::Rates),
+            ),
+        };
     }
 }
 
@@ -115,6 +152,131 @@ pub fn diffuse_density(
             s_j.drho += scale * pair_term(-rho_ji, hydro_ij, along, r, eta2) * mass[i] / rho[i];
         },
         |_, _, _, _, _| {},
+    );
+}
+
+/// One particle's sums for its renormalised density gradient: M = Σⱼ Vⱼ (rⱼ − rᵢ) ⊗ ∇ᵢWᵢⱼ
+/// (row-major) and g = Σⱼ Vⱼ (ρⱼ − ρᵢ) ∇ᵢWᵢⱼ; ∇ρᵢᴸ = M⁻¹ g.
+#[derive(Clone, Copy, Debug, Default, bytemuck::Zeroable, bytemuck::Pod)]
+#[repr(C)]
+struct GradientSum {
+    m: [Real; 4],
+    g: Vec2,
+}
+
+impl GradientSum {
+    /// Adds one neighbour's terms: d = rⱼ − rᵢ, ∇ᵢWᵢⱼ, Vⱼ and ρⱼ − ρᵢ.
+    #[inline(always)]
+    fn add(&mut self, d: Vec2, grad: Vec2, volume: Real, rho_ji: Real) {
+        let (d, grad) = (d * volume, grad);
+        self.m[0] += d.x * grad.x;
+        self.m[1] += d.x * grad.y;
+        self.m[2] += d.y * grad.x;
+        self.m[3] += d.y * grad.y;
+        self.g += grad * (volume * rho_ji);
+    }
+
+    /// M⁻¹ g; g itself where M is near singular (a particle with almost no neighbours),
+    /// which is the full-support limit, M = I.
+    fn gradient(&self) -> Vec2 {
+        let [a, b, c, d] = self.m;
+        let det = a * d - b * c;
+        let scale = a * a + b * b + c * c + d * d;
+        // NaN sums (a failing run) fall back too, and the diagnostics report them.
+        if det.abs() <= 1e-3 * scale || det.is_nan() {
+            return self.g;
+        }
+        // The rows of M are d_x ∇W and d_y ∇W: ∇ρᴸ solves Mᵀ x = g, as Σ Vⱼ (ρⱼ − ρᵢ)∇W =
+        // Σ Vⱼ ((rⱼ − rᵢ)·∇ρ) ∇W = Mᵀ ∇ρ for a linear field.
+        Vec2::new(d * self.g.x - c * self.g.y, -b * self.g.x + a * self.g.y) / det
+    }
+}
+
+/// The ghost's density for the diffusion: its source's, continued hydrostatically to the
+/// ghost's place, so that across a wall the non-hydrostatic density is mirrored (no flux of
+/// it through the wall).
+#[inline(always)]
+fn ghost_density(rho_s: Real, c_s: Real, force_s: Vec2, from_source: Vec2) -> Real {
+    rho_s + rho_s / (c_s * c_s) * force_s.dot(from_source)
+}
+
+/// Adds δ h c₀ Σⱼ 2 (ρⱼ − ρᵢ − ½(∇ρᵢᴸ + ∇ρⱼᴸ)·(rⱼ − rᵢ)) (−rᵢⱼ·∇ᵢWᵢⱼ)/(rᵢⱼ² + η²) Vⱼ to
+/// every particle's Dρ/Dt (Antuono et al. 2010), ∇ρᴸ the renormalised gradients (one pair
+/// pass for them, one for the term); the wall ghosts take part with their sources' density
+/// continued hydrostatically ([`ghost_density`]) and their sources' gradient.
+#[allow(clippy::too_many_arguments)]
+pub fn diffuse_density_renormalised(
+    mut store: ResMut<ParticleStore>,
+    grid: Res<NeighbourGrid>,
+    ghosts: Res<crate::particles::GhostParticles>,
+    fluid: Res<Fluid>,
+    tank: Res<TankKinematics>,
+    diffusion: Res<DensityDiffusion>,
+    mut scratch: ResMut<crate::particles::SlotScratch>,
+) {
+    let kernel = fluid.kernel;
+    let h = kernel.h();
+    let scale = diffusion.delta * h * fluid.sound_speed;
+    let eta2 = 0.01 * h * h;
+    let field = tank.body_force_field(fluid.gravity);
+    let n = store.len();
+    let (sums, gradients) = scratch.parts::<(GradientSum, Vec2)>((n, n));
+    sums.fill(GradientSum::default());
+    let (view, out) = store.split();
+    let (rho, mass, pos, vel, c) = (view.rho, view.mass, view.pos, view.vel, view.sound_speed);
+    let force = move |k: usize| field.at(pos[k], vel[k]);
+    let (source, ghost_pos) = (&ghosts.source, &ghosts.pos);
+    let ghost_rho = move |g: usize| {
+        let s = source[g] as usize;
+        ghost_density(rho[s], c[s], force(s), narrow2(ghost_pos[g] - pos[s]))
+    };
+    grid.for_each_pair(
+        view.pos,
+        &ghosts.pos,
+        sums,
+        move |s_i: &mut GradientSum, s_j: &mut GradientSum, i, j, r_ij, r| {
+            let grad = kernel.gradient(r_ij, r);
+            let rho_ji = rho[j] - rho[i];
+            // For j: rᵢ − rⱼ = r_ij and ∇ⱼWⱼᵢ = −∇ᵢWᵢⱼ.
+            s_i.add(-r_ij, grad, mass[j] / rho[j], rho_ji);
+            s_j.add(r_ij, -grad, mass[i] / rho[i], -rho_ji);
+        },
+        move |s_i: &mut GradientSum, i, g, r_ig, r| {
+            let rho_g = ghost_rho(g);
+            let grad = kernel.gradient(r_ig, r);
+            s_i.add(
+                -r_ig,
+                grad,
+                mass[source[g] as usize] / rho_g,
+                rho_g - rho[i],
+            );
+        },
+    );
+    for (gradient, sum) in gradients.iter_mut().zip(sums.iter()) {
+        *gradient = sum.gradient();
+    }
+    let gradients = &*gradients;
+    grid.for_each_pair(
+        view.pos,
+        &ghosts.pos,
+        out.rates,
+        move |s_i: &mut Rates, s_j: &mut Rates, i, j, r_ij, r| {
+            let along = -r_ij.dot(kernel.gradient(r_ij, r));
+            // ½(∇ρᵢ + ∇ρⱼ)·(rⱼ − rᵢ), rⱼ − rᵢ = −rᵢⱼ.
+            let linear_ji = -0.5 * (gradients[i] + gradients[j]).dot(r_ij);
+            let rho_ji = rho[j] - rho[i];
+            s_i.drho += scale * pair_term(rho_ji, linear_ji, along, r, eta2) * mass[j] / rho[j];
+            s_j.drho += scale * pair_term(-rho_ji, -linear_ji, along, r, eta2) * mass[i] / rho[i];
+        },
+        move |s_i: &mut Rates, i, g, r_ig, r| {
+            let rho_g = ghost_rho(g);
+            let along = -r_ig.dot(kernel.gradient(r_ig, r));
+            let linear_gi = -gradients[i].dot(r_ig);
+            s_i.drho += scale
+                * pair_term(rho_g - rho[i], linear_gi, along, r, eta2)
+                * mass[source[g] as usize]
+                / rho_g;
+        },
     );
 }
 

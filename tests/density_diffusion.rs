@@ -1,11 +1,12 @@
 //! δ-SPH density diffusion against its formula summed over every pair by brute force, and
-//! its two properties: it smooths a density bump, and it leaves a fluid at rest in
-//! hydrostatic balance alone (Fourtakas et al. 2019's correction).
+//! its properties: it smooths a density bump; Fourtakas et al. 2019's form leaves a fluid at
+//! rest in hydrostatic balance alone; Antuono et al. 2010's renormalised form leaves any
+//! linear density field alone, next to the free surface too.
 
 use slosh_ecs::particles::ParticleStore;
 use slosh_ecs::prelude::*;
 use slosh_ecs::systems::continuity_momentum::continuity_momentum;
-use slosh_ecs::systems::density_diffusion::diffuse_density;
+use slosh_ecs::systems::density_diffusion::{diffuse_density, diffuse_density_renormalised};
 
 mod common;
 
@@ -37,29 +38,37 @@ fn after(store: Res<ParticleStore>, clock: Res<SimClock>, mut seen: ResMut<Seen>
     }
 }
 
-/// A tank at rest with δ-SPH, its densities perturbed by `bump`; what the first predictor
-/// evaluation saw.
-fn first_evaluation(bump: impl Fn(Point) -> Real) -> (Seen, f64, f64) {
+/// The diffusion's two forms.
+#[derive(Clone, Copy, PartialEq)]
+enum Form {
+    Fourtakas,
+    Antuono,
+}
+
+/// A tank at rest with δ-SPH of `form`, its densities perturbed by `bump`; what the first
+/// predictor evaluation saw.
+fn first_evaluation(form: Form, bump: impl Fn(Point) -> Real) -> (Seen, f64, f64) {
+    let name = match form {
+        Form::Fourtakas => "Fourtakas",
+        Form::Antuono => "Antuono",
+    };
+    let diffusion = format!("scheme.density_diffusion=Some((delta: 0.1, form: {name}))");
     let scene = common::scene(
         "hydrostatic.ron",
         &[
             "fluid.spacing=0.03",
             "scheme.time_step=4.5e-4",
-            "scheme.density_diffusion=Some((delta: 0.1))",
+            diffusion.as_str(),
         ],
     );
     let mut sim = Simulation::from_scene(&scene);
     sim.insert_resource(Seen::default());
-    sim.add_systems(
-        Evaluation,
-        (
-            before
-                .after(continuity_momentum)
-                .before(diffuse_density)
-                .in_set(EvalSet::Rates),
-            after.in_set(EvalSet::Last),
-        ),
-    );
+    let before = before.after(continuity_momentum).in_set(EvalSet::Rates);
+    match form {
+        Form::Fourtakas => sim.add_systems(Evaluation, before.before(diffuse_density)),
+        Form::Antuono => sim.add_systems(Evaluation, before.before(diffuse_density_renormalised)),
+    };
+    sim.add_systems(Evaluation, after.in_set(EvalSet::Last));
     sim.initialise().unwrap();
     {
         let mut q = sim.world.query::<(&Position, &mut Density)>();
@@ -75,7 +84,9 @@ fn first_evaluation(bump: impl Fn(Point) -> Real) -> (Seen, f64, f64) {
 
 #[test]
 fn the_diffusion_equals_its_formula_summed_over_every_pair() {
-    let (seen, h, c0) = first_evaluation(|p| (3.0 * (7.0 * p.x).sin() * (5.0 * p.y).cos()) as Real);
+    let (seen, h, c0) = first_evaluation(Form::Fourtakas, |p| {
+        (3.0 * (7.0 * p.x).sin() * (5.0 * p.y).cos()) as Real
+    });
     let kernel = QuinticKernel::new(h as Real);
     let n = seen.pos.len();
     let exact: Vec<f64> = (0..n)
@@ -116,14 +127,14 @@ fn the_diffusion_equals_its_formula_summed_over_every_pair() {
 #[test]
 fn it_smooths_a_bump_and_leaves_hydrostatic_balance_alone() {
     let centre = Point::new(0.0, 0.15);
-    let (bumped, ..) = first_evaluation(|p| {
+    let (bumped, ..) = first_evaluation(Form::Fourtakas, |p| {
         if (p - centre).length() < 0.035 {
             1.0
         } else {
             0.0
         }
     });
-    let (still, ..) = first_evaluation(|_| 0.0);
+    let (still, ..) = first_evaluation(Form::Fourtakas, |_| 0.0);
     let change = |s: &Seen, k: usize| wide(s.after[k] - s.before[k]);
     // The bumped particles lose density, their neighbours gain it.
     let mut at_bump = 0;
@@ -150,5 +161,40 @@ fn it_smooths_a_bump_and_leaves_hydrostatic_balance_alone() {
     assert!(
         still_rate < 5e-4 * bump_rate,
         "at rest {still_rate} against a 1 kg/m³ bump's {bump_rate}"
+    );
+}
+
+/// A density field linear in x and z on top of the hydrostatic one: Antuono's form feels
+/// none of it wherever the particle's neighbours have whole neighbourhoods of fluid (the
+/// renormalised gradients are exact for a linear field, the free surface's cut kernel
+/// included; the ghosts continue only the hydrostatic part, so the walls' reach is left
+/// out), while Fourtakas's diffuses it at the free surface.
+#[test]
+fn the_renormalised_form_leaves_a_linear_field_alone_at_the_free_surface() {
+    let linear = |p: Point| (4.0 * p.x - 6.0 * p.y) as Real;
+    let (antuono, h, _) = first_evaluation(Form::Antuono, linear);
+    let (fourtakas, ..) = first_evaluation(Form::Fourtakas, linear);
+    let support = 3.0 * h;
+    let (half_length, depth) = (0.865, 0.3);
+    let far_from_walls = |p: Point| p.x.abs() < half_length - 2.0 * support && p.y > 2.0 * support;
+    let change = |s: &Seen, k: usize| wide(s.after[k] - s.before[k]).abs();
+    let near_surface: Vec<usize> = (0..antuono.pos.len())
+        .filter(|&k| far_from_walls(antuono.pos[k]) && antuono.pos[k].y > depth - support)
+        .collect();
+    assert!(near_surface.len() > 20, "{} particles", near_surface.len());
+    let fourtakas_rate = near_surface
+        .iter()
+        .map(|&k| change(&fourtakas, k))
+        .fold(0.0, f64::max);
+    let antuono_rate = near_surface
+        .iter()
+        .map(|&k| change(&antuono, k))
+        .fold(0.0, f64::max);
+    assert!(fourtakas_rate > 0.0);
+    // What is left is the Tait hydrostatic profile's curvature, which no linear correction
+    // removes: 5.5·10⁻⁴ measured.
+    assert!(
+        antuono_rate < 2e-3 * fourtakas_rate,
+        "renormalised {antuono_rate} against {fourtakas_rate}"
     );
 }
