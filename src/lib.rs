@@ -29,6 +29,7 @@ pub mod output;
 pub mod particles;
 pub mod plot;
 pub mod profile;
+pub mod render;
 pub mod scene;
 pub mod schedule;
 pub mod simulation;

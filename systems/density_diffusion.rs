@@ -203,7 +203,8 @@ fn ghost_density(rho_s: Real, c_s: Real, force_s: Vec2, from_source: Vec2) -> Re
 /// Adds δ h c₀ Σⱼ 2 (ρⱼ − ρᵢ − ½(∇ρᵢᴸ + ∇ρⱼᴸ)·(rⱼ − rᵢ)) (−rᵢⱼ·∇ᵢWᵢⱼ)/(rᵢⱼ² + η²) Vⱼ to
 /// every particle's Dρ/Dt (Antuono et al. 2010), ∇ρᴸ the renormalised gradients (one pair
 /// pass for them, one for the term); the wall ghosts take part with their sources' density
-/// continued hydrostatically ([`ghost_density`]) and their sources' gradient.
+/// continued hydrostatically (ρ_g = ρ_s + (ρ_s/c_s²) f·(r_g − r_s)), the pair's linear part
+/// from the particle's own gradient.
 #[allow(clippy::too_many_arguments)]
 pub fn diffuse_density_renormalised(
     mut store: ResMut<ParticleStore>,

@@ -1,11 +1,12 @@
 //! The command line: `slosh-ecs SCENE.ron [options]` runs a scene (`run`); the subcommands
-//! `inspect`, `export`, `bench`, `validate` and `study` read a run's file, time the step,
+//! `inspect`, `export`, `render`, `bench`, `validate` and `study` read or draw a run's file, time the step,
 //! and run the validation suite and the studies (one module each; README.md lists the
 //! options).
 
 mod bench;
 mod export;
 mod inspect;
+mod render;
 mod run;
 mod study;
 mod validate;
@@ -54,6 +55,9 @@ pub enum Command {
     /// Run a study: `speed-accuracy` (error against cost, Pareto front) or `stability`
     /// (where the scheme's variants fail); writes CSV, PNG and markdown.
     Study(StudyArgs),
+    /// Draw a run's particles as PNG frames (and a GIF movie): coloured by a field, in the
+    /// moving tank, with a colour bar and the time.
+    Render(render::RenderArgs),
     /// Write one JSON topic (a probe, /stats) of an MCAP file as CSV.
     Export {
         /// The MCAP file.
@@ -138,6 +142,7 @@ pub fn main() -> i32 {
         Some(Command::Bench(args)) => bench(&args),
         Some(Command::Validate(args)) => validate(&args),
         Some(Command::Study(args)) => study(&args),
+        Some(Command::Render(args)) => render::render(&args),
         Some(Command::Export {
             file,
             topic,

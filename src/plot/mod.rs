@@ -132,7 +132,7 @@ impl Figure {
 
 const WIDTH: u32 = 1100;
 const PANEL_HEIGHT: u32 = 420;
-const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 const COLOURS: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
@@ -144,7 +144,7 @@ const COLOURS: [RGBColor; 8] = [
     RGBColor(23, 190, 207),
 ];
 
-fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         let bytes: &'static [u8] = include_bytes!("fonts/DejaVuSans.ttf");
