@@ -34,6 +34,7 @@ pub mod scene;
 pub mod schedule;
 pub mod simulation;
 pub mod studies;
+pub mod sweep;
 pub mod tank;
 pub mod validation;
 pub mod workers;

@@ -1,5 +1,5 @@
 //! The command line: `slosh-ecs SCENE.ron [options]` runs a scene (`run`); the subcommands
-//! `inspect`, `export`, `render`, `bench`, `validate` and `study` read or draw a run's file, time the step,
+//! `inspect`, `export`, `render`, `bench`, `validate`, `study` and `sweep` read or draw a run's file, time the step,
 //! and run the validation suite and the studies (one module each; README.md lists the
 //! options).
 
@@ -9,6 +9,7 @@ mod inspect;
 mod render;
 mod run;
 mod study;
+mod sweep;
 mod validate;
 
 pub use bench::{BenchArgs, bench, peak_rss_bytes};
@@ -55,6 +56,9 @@ pub enum Command {
     /// Run a study: `speed-accuracy` (error against cost, Pareto front) or `stability`
     /// (where the scheme's variants fail); writes CSV, PNG and markdown.
     Study(StudyArgs),
+    /// Run a scene over a grid of settings (`--over PATH=START:STOP:N`), J cases at a time;
+    /// writes each run, `sweep.csv` (metrics per case) and `response.png`.
+    Sweep(sweep::SweepArgs),
     /// Draw a run's particles as PNG frames (and a GIF movie): coloured by a field, in the
     /// moving tank, with a colour bar and the time.
     Render(render::RenderArgs),
@@ -143,6 +147,7 @@ pub fn main() -> i32 {
         Some(Command::Validate(args)) => validate(&args),
         Some(Command::Study(args)) => study(&args),
         Some(Command::Render(args)) => render::render(&args),
+        Some(Command::Sweep(args)) => sweep::sweep(&args),
         Some(Command::Export {
             file,
             topic,

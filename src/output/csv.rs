@@ -27,6 +27,26 @@ pub fn push_record<S: AsRef<str>>(out: &mut String, fields: impl IntoIterator<It
     out.push('\n');
 }
 
+/// The fields of one record as [`push_record`] writes it (a record on one line: quoted
+/// fields with doubled quotes, commas inside quotes kept).
+pub fn parse_record(line: &str) -> Vec<String> {
+    let (mut fields, mut current, mut quoted) = (Vec::new(), String::new(), false);
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                current.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => fields.push(std::mem::take(&mut current)),
+            (c, _) => current.push(c),
+        }
+    }
+    fields.push(current);
+    fields
+}
+
 /// Writes a CSV file: the header record, then the rows.
 pub fn write(path: &Path, header: &[&str], rows: &[Vec<String>]) -> std::io::Result<()> {
     let mut text = String::new();
@@ -42,6 +62,14 @@ pub fn write(path: &Path, header: &[&str], rows: &[Vec<String>]) -> std::io::Res
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_record_reads_back_as_written() {
+        let fields = ["plain", "a, b", "say \"hi\"", ""];
+        let mut out = String::new();
+        push_record(&mut out, fields);
+        assert_eq!(parse_record(out.trim_end()), fields);
+    }
 
     #[test]
     fn quotes_only_fields_that_need_it() {

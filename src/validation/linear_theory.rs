@@ -58,6 +58,39 @@ impl RectangularTank {
         self.forced_elevation(s, t, omega, start, odd_modes, |_| amplitude)
     }
 
+    /// The surface elevation per unit modal displacement of odd mode n under a horizontal
+    /// forcing, gₙ = 4 tanh(kₙD)/(nπ).
+    fn modal_gain(&self, n: u32) -> f64 {
+        4.0 / (f64::from(n) * PI) * (self.wavenumber(n) * self.depth).tanh()
+    }
+
+    /// The steady amplitude of the elevation at distance `s` from the left wall under sway
+    /// x = A sin ωt, each odd mode damped with the ratio ζ:
+    /// |Σₙ gₙ A cos(kₙs) ω²/(ωₙ² − ω² + 2iζωₙω)|, gₙ = 4 tanh(kₙD)/(nπ) (the undamped
+    /// forced response of [`RectangularTank::sway_elevation`] when ζ = 0).
+    pub fn sway_steady_amplitude(
+        &self,
+        s: f64,
+        amplitude: f64,
+        omega: f64,
+        zeta: f64,
+        odd_modes: u32,
+    ) -> f64 {
+        let (mut re, mut im) = (0.0, 0.0);
+        for j in 0..odd_modes {
+            let n = 2 * j + 1;
+            let k = self.wavenumber(n);
+            let wn = self.natural_frequency(n);
+            let c = self.modal_gain(n) * amplitude * (k * s).cos() * omega * omega;
+            // c / (a + ib) = c (a − ib)/(a² + b²).
+            let (a, b) = (wn * wn - omega * omega, 2.0 * zeta * wn * omega);
+            let d = a * a + b * b;
+            re += c * a / d;
+            im -= c * b / d;
+        }
+        re.hypot(im)
+    }
+
     /// Elevation ζ(s, t) (along the tank's axes, above the still level) for roll
     /// θ(t) = θ₀ sin ωt about a pivot on the tank's centre line `pivot_height` above the
     /// bottom, the fluid at rest in the tank at t = 0.
@@ -102,8 +135,10 @@ impl RectangularTank {
                 let n = 2 * j + 1;
                 let k = self.wavenumber(n);
                 let wn = self.natural_frequency(n);
-                let gain = 4.0 / (f64::from(n) * PI) * (k * self.depth).tanh();
-                gain * equivalent_amplitude(n) * modal_response(omega, wn, t, start) * (k * s).cos()
+                self.modal_gain(n)
+                    * equivalent_amplitude(n)
+                    * modal_response(omega, wn, t, start)
+                    * (k * s).cos()
             })
             .sum()
     }
@@ -136,6 +171,31 @@ mod tests {
         depth: 0.30,
         gravity: 9.81,
     };
+
+    #[test]
+    fn the_damped_steady_amplitude_is_the_forced_response_without_damping() {
+        let (a, w, s) = (0.005, 2.0, 0.05);
+        // Undamped, the forced part's amplitude: the RestInInertialFrame response minus
+        // its free part, read at a crest of sin ωt.
+        let undamped = CASE1.sway_steady_amplitude(s, a, w, 0.0, 50);
+        let t = std::f64::consts::FRAC_PI_2 / w;
+        let forced: f64 = (0..50)
+            .map(|j| {
+                let n = 2 * j + 1;
+                let (k, wn) = (CASE1.wavenumber(n), CASE1.natural_frequency(n));
+                CASE1.modal_gain(n) * a * w * w / (w * w - wn * wn) * (w * t).sin() * (k * s).cos()
+            })
+            .sum();
+        assert!(
+            (undamped - forced.abs()).abs() < 1e-12,
+            "{undamped} {forced}"
+        );
+        // Damping bounds the resonance: at ω = ω₁ the first mode gives g₁A/(2ζ).
+        let w1 = CASE1.natural_frequency(1);
+        let at_resonance = CASE1.sway_steady_amplitude(0.0, a, w1, 0.02, 1);
+        let g1 = 4.0 / PI * (PI / CASE1.length * CASE1.depth).tanh();
+        assert!((at_resonance - g1 * a / 0.04).abs() < 1e-9 * at_resonance);
+    }
 
     #[test]
     fn natural_frequencies_match_the_reference_table() {

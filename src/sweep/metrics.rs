@@ -1,0 +1,96 @@
+//! The metrics of one finished run, read from its MCAP file.
+//!
+//! Over the *window*, the last N forcing periods of the run (N = [`PERIODS`]; the last
+//! quarter of the run when the motion is not harmonic):
+//! * `<probe>.amplitude`: half the crest-to-trough range of `/probes/<probe>.elevation` \[m\];
+//! * `<probe>.frequency`: its dominant angular frequency from the zero crossings [rad/s];
+//! * `loads.fx_amplitude`: half the range of `/loads.fx` \[N/m\], where the run logs loads;
+//!
+//! and over the whole run `<probe>.max`, the largest |elevation| \[m\].
+
+use crate::validation::signal::crossing_frequency;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Forcing periods in the window.
+pub const PERIODS: f64 = 3.0;
+
+/// The named metrics of the run in `path`, in a stable order; `omega` is the forcing's
+/// angular frequency, if harmonic.
+pub fn measure(path: &Path, omega: Option<f64>) -> Result<Vec<(String, f64)>, String> {
+    let series = read_series(path)?;
+    let end = series
+        .values()
+        .filter_map(|(t, _)| t.last().copied())
+        .fold(0.0f64, f64::max);
+    let window = match omega {
+        Some(w) if w > 0.0 => PERIODS * std::f64::consts::TAU / w,
+        _ => 0.25 * end,
+    };
+    let start = end - window;
+    let mut out = Vec::new();
+    for (topic, (t, x)) in &series {
+        let inside: (Vec<f64>, Vec<f64>) = t
+            .iter()
+            .zip(x)
+            .filter(|(ti, _)| **ti >= start - 1e-12)
+            .map(|(a, b)| (*a, *b))
+            .unzip();
+        let half_range = |v: &[f64]| {
+            let (lo, hi) = v
+                .iter()
+                .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+            if lo > hi { f64::NAN } else { 0.5 * (hi - lo) }
+        };
+        if let Some(probe) = topic.strip_prefix("/probes/") {
+            out.push((format!("{probe}.amplitude"), half_range(&inside.1)));
+            out.push((
+                format!("{probe}.max"),
+                x.iter().fold(0.0f64, |m, v| m.max(v.abs())),
+            ));
+            out.push((
+                format!("{probe}.frequency"),
+                crossing_frequency(&inside.0, &inside.1).unwrap_or(f64::NAN),
+            ));
+        } else if topic == "/loads" {
+            out.push(("loads.fx_amplitude".to_string(), half_range(&inside.1)));
+        }
+    }
+    Ok(out)
+}
+
+/// Sample times and values of one topic's field.
+type TimeSeries = (Vec<f64>, Vec<f64>);
+
+/// (time, value) of each probe's `elevation` and of `/loads.fx`, by topic.
+fn read_series(path: &Path) -> Result<BTreeMap<String, TimeSeries>, String> {
+    let name = path.display();
+    let bytes = std::fs::read(path).map_err(|e| format!("{name}: cannot read: {e}"))?;
+    let stream =
+        mcap::MessageStream::new(&bytes).map_err(|e| format!("{name}: not an MCAP file: {e}"))?;
+    let mut series: BTreeMap<String, TimeSeries> = BTreeMap::new();
+    // A run killed part-way is read up to the damage.
+    for m in stream.map_while(Result::ok) {
+        let topic = m.channel.topic.as_str();
+        let field = if topic.starts_with("/probes/") {
+            "elevation"
+        } else if topic == "/loads" {
+            "fx"
+        } else {
+            continue;
+        };
+        let Ok(value) = serde_json::from_slice::<serde_json::Value>(&m.data) else {
+            continue;
+        };
+        let (Some(t), Some(x)) = (
+            value.get("time").and_then(|v| v.as_f64()),
+            value.get(field).and_then(|v| v.as_f64()),
+        ) else {
+            continue;
+        };
+        let entry = series.entry(topic.to_string()).or_default();
+        entry.0.push(t);
+        entry.1.push(x);
+    }
+    Ok(series)
+}
