@@ -111,6 +111,31 @@ impl Plugin for DensityDiffusionPlugin {
     }
 }
 
+/// What both forms' passes read besides the store: the neighbours, the ghosts, the
+/// constants and the body force.
+#[derive(bevy_ecs::system::SystemParam)]
+pub struct DiffusionPass<'w> {
+    grid: Res<'w, NeighbourGrid>,
+    ghosts: Res<'w, crate::particles::GhostParticles>,
+    fluid: Res<'w, Fluid>,
+    tank: Res<'w, TankKinematics>,
+    diffusion: Res<'w, DensityDiffusion>,
+}
+
+impl DiffusionPass<'_> {
+    /// The kernel, δ h c₀, η² = 0.01h² and the body-force field of this evaluation.
+    fn constants(&self) -> (QuinticKernel, Real, Real, crate::tank::BodyForceField) {
+        let kernel = self.fluid.kernel;
+        let h = kernel.h();
+        (
+            kernel,
+            self.diffusion.delta * h * self.fluid.sound_speed,
+            0.01 * h * h,
+            self.tank.body_force_field(self.fluid.gravity),
+        )
+    }
+}
+
 /// The diffusion term of one pair for particle i, 2 (ρⱼᵢ − ρⱼᵢᴴ) a/(r² + η²) with
 /// a = −rᵢⱼ·∇ᵢWᵢⱼ ≥ 0, to be weighted by δ h c₀ Vⱼ.
 #[inline(always)]
@@ -122,19 +147,9 @@ pub fn pair_term(rho_ji: Real, hydrostatic_ji: Real, along: Real, r: Real, eta2:
 /// The hydrostatic density difference is taken at each particle's own state,
 /// ρⱼᵢᴴ = (ρᵢ/cᵢ²) f·(rⱼ − rᵢ) (dρ/dp = 1/cᵢ² for the Tait equation, dp = ρᵢ f·dr), so that
 /// the Tait lattice at rest is hydrostatic to second order in the pair's height difference.
-pub fn diffuse_density(
-    mut store: ResMut<ParticleStore>,
-    grid: Res<NeighbourGrid>,
-    ghosts: Res<crate::particles::GhostParticles>,
-    fluid: Res<Fluid>,
-    tank: Res<TankKinematics>,
-    diffusion: Res<DensityDiffusion>,
-) {
-    let kernel = fluid.kernel;
-    let h = kernel.h();
-    let scale = diffusion.delta * h * fluid.sound_speed;
-    let eta2 = 0.01 * h * h;
-    let field = tank.body_force_field(fluid.gravity);
+pub fn diffuse_density(mut store: ResMut<ParticleStore>, pass: DiffusionPass) {
+    let DiffusionPass { grid, ghosts, .. } = &pass;
+    let (kernel, scale, eta2, field) = pass.constants();
     let (view, out) = store.split();
     let (rho, mass, pos, vel, c) = (view.rho, view.mass, view.pos, view.vel, view.sound_speed);
     let force = move |k: usize| field.at(pos[k], vel[k]);
@@ -205,21 +220,13 @@ fn ghost_density(rho_s: Real, c_s: Real, force_s: Vec2, from_source: Vec2) -> Re
 /// pass for them, one for the term); the wall ghosts take part with their sources' density
 /// continued hydrostatically (ρ_g = ρ_s + (ρ_s/c_s²) f·(r_g − r_s)), the pair's linear part
 /// from the particle's own gradient.
-#[allow(clippy::too_many_arguments)]
 pub fn diffuse_density_renormalised(
     mut store: ResMut<ParticleStore>,
-    grid: Res<NeighbourGrid>,
-    ghosts: Res<crate::particles::GhostParticles>,
-    fluid: Res<Fluid>,
-    tank: Res<TankKinematics>,
-    diffusion: Res<DensityDiffusion>,
+    pass: DiffusionPass,
     mut scratch: ResMut<crate::particles::SlotScratch>,
 ) {
-    let kernel = fluid.kernel;
-    let h = kernel.h();
-    let scale = diffusion.delta * h * fluid.sound_speed;
-    let eta2 = 0.01 * h * h;
-    let field = tank.body_force_field(fluid.gravity);
+    let DiffusionPass { grid, ghosts, .. } = &pass;
+    let (kernel, scale, eta2, field) = pass.constants();
     let n = store.len();
     let (sums, gradients) = scratch.parts::<(GradientSum, Vec2)>((n, n));
     sums.fill(GradientSum::default());
