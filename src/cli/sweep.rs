@@ -127,11 +127,19 @@ fn run_sweep(args: &SweepArgs) -> Result<usize, String> {
         .collect();
     for case in &all {
         if let Some(row) = kept.get(&case.name()).filter(|r| r.status == 0) {
+            // Its metrics are read again from its run file, so that a changed metric
+            // applies to the finished cases without running them again.
+            let mut row = row.clone();
+            let file = runs.join(format!("{}.mcap", case.name()));
+            if let Ok(metrics) = metrics::measure(&file, forcing_frequency(&scenes[case.index])) {
+                row.metrics = metrics;
+            }
             rows.lock()
                 .unwrap_or_else(|e| e.into_inner())
-                .insert(case.index, row.clone());
+                .insert(case.index, row);
         }
     }
+
     eprintln!(
         "sweep: {} cases ({} done before, {} to run), {} at a time, files in {}",
         all.len(),
@@ -390,7 +398,7 @@ fn response_figure(
                 || "slosh-ecs".to_string(),
                 |a| format!("{} = {}", a.path, a.values[curve]),
             );
-            panel = panel.with(Series::line(label, points));
+            panel = panel.with(Series::points(label, points));
         }
         if let Some(theory) = theory_curve(args, x_axis, base, name) {
             panel = panel.with(theory);
@@ -405,7 +413,9 @@ fn response_figure(
 
 /// Damped linear theory's steady amplitude at a probe, over the swept sway frequency.
 fn theory_curve(args: &SweepArgs, x_axis: &Axis, base: &Scene, metric: &str) -> Option<Series> {
-    let probe = metric.strip_suffix(".amplitude")?;
+    let probe = metric
+        .strip_suffix(".forced_amplitude")
+        .or_else(|| metric.strip_suffix(".amplitude"))?;
     if x_axis.path != "motion.frequency" {
         return None;
     }
