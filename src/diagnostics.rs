@@ -9,7 +9,7 @@ use crate::fluid::Fluid;
 use crate::math::{Real, wide2};
 use crate::neighbours::NeighbourGrid;
 use crate::particles::{ParticleShifts, ParticleStore};
-use crate::simulation::SceneResource;
+use crate::scene::SceneResource;
 use crate::tank::Tank;
 use bevy_ecs::prelude::*;
 use std::fmt;

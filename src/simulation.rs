@@ -97,9 +97,7 @@ impl PluginSet {
     }
 }
 
-/// The scene a simulation was built from, as a resource for systems that need its settings.
-#[derive(Resource, Clone, Debug)]
-pub struct SceneResource(pub Scene);
+pub use crate::scene::SceneResource;
 
 /// Entity indices kept free below the particles' for the resources added after them (by
 /// the core and its plugins: about twenty in the stock scenes); more than the 128 freed

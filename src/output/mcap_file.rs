@@ -103,11 +103,7 @@ impl Plugin for McapOutputPlugin {
             .expect("the output plugin is built once")
             .take()
             .expect("the output plugin is built once");
-        let spec = sim
-            .world
-            .resource::<crate::simulation::SceneResource>()
-            .0
-            .output;
+        let spec = sim.world.resource::<crate::scene::SceneResource>().0.output;
         sim.insert_resource(output);
         sim.insert_resource(OutputClock {
             period: 1.0 / spec.rate,
@@ -360,7 +356,7 @@ pub fn write_frame(
     mut out: ResMut<McapOutput>,
     mut clock_out: ResMut<OutputClock>,
     clock: Res<SimClock>,
-    scene: Res<crate::simulation::SceneResource>,
+    scene: Res<crate::scene::SceneResource>,
     store: Res<ParticleStore>,
     ghosts: Res<GhostParticles>,
     fluid: Res<Fluid>,

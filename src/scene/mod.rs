@@ -96,6 +96,11 @@ impl<'de> Deserialize<'de> for Scene {
     }
 }
 
+/// The scene a simulation was built from, as a resource for systems that need its settings
+/// (a plugin reads its block from it: `sim.world.resource::<SceneResource>().0.get::<T>()`).
+#[derive(bevy_ecs::resource::Resource, Clone, Debug)]
+pub struct SceneResource(pub Scene);
+
 /// The closed rectangular tank.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
