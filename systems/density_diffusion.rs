@@ -21,11 +21,14 @@
 //! Neither is in a shipped scheme yet: within a kernel's reach of the free surface the
 //! settled WCSPH density profile is not linear (the rows under the surface stand up to 8 %
 //! apart, the top row closer), both forms diffuse that kink, and the top rows sink towards
-//! the ones below, steadily, in a tank at rest (`docs/scheme.md`, "Density diffusion").
+//! the ones below, steadily, in a tank at rest. [`NearSurface::Taper`] switches the term off
+//! where the surface cuts the kernel, which takes most of that away (`docs/scheme.md`,
+//! "Density diffusion").
 //!
 //! Its own pair pass after the rates (`EvalSet::Rates`): a scene without it pays nothing.
 
 use crate::fluid::Fluid;
+use crate::kernel::{KernelMoments, full_support_weight};
 use crate::particles::{ParticleStore, Rates};
 use crate::prelude::*;
 use crate::scene::{Findings, SceneBlock, Section};
@@ -40,6 +43,22 @@ pub struct DensityDiffusionSpec {
     /// What the density difference of a pair is measured against.
     #[serde(default)]
     pub form: DiffusionForm,
+    /// Whether the term acts where the free surface cuts the kernel (Antuono form only).
+    #[serde(default)]
+    pub near_surface: NearSurface,
+}
+
+/// The diffusion within a kernel's reach of the free surface.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize)]
+pub enum NearSurface {
+    /// Everywhere, as Antuono et al. write it.
+    #[default]
+    Diffuse,
+    /// Weighted off where the free surface cuts a particle's kernel: the pair's term is
+    /// scaled by min(wᵢ, wⱼ), wᵢ the [`full_support_weight`] of the particle's kernel
+    /// completeness Σⱼ Vⱼ Wᵢⱼ (self and wall ghosts included). There the settled density
+    /// profile is not linear, and diffusing it makes the surface rows sink.
+    Taper,
 }
 
 /// What the diffusion leaves alone: the part of a pair's density difference it subtracts.
@@ -67,12 +86,21 @@ impl SceneBlock for DensityDiffusionSpec {
                 format!("must be in [0, 1] (0.1 is usual), got {}", self.delta),
             );
         }
+        if self.near_surface == NearSurface::Taper && self.form == DiffusionForm::Fourtakas {
+            findings.error(
+                Self::path("near_surface"),
+                "Taper needs form: Antuono (the taper reads the kernel completeness of its \
+                 gradient pass)"
+                    .to_string(),
+            );
+        }
     }
 
     fn plugin(&self, _scene: &Scene) -> Option<Box<dyn Plugin>> {
         Some(Box::new(DensityDiffusionPlugin {
             delta: self.delta as Real,
             form: self.form,
+            near_surface: self.near_surface,
         }))
     }
 }
@@ -83,18 +111,25 @@ pub struct DensityDiffusionPlugin {
     pub delta: Real,
     /// What a pair's density difference is measured against.
     pub form: DiffusionForm,
+    /// Whether the term acts where the free surface cuts the kernel.
+    pub near_surface: NearSurface,
 }
 
-/// δ as a resource.
+/// δ and the near-surface rule, as a resource.
 #[derive(Resource, Clone, Copy, Debug)]
 pub struct DensityDiffusion {
     /// δ.
     pub delta: Real,
+    /// Whether the term acts where the free surface cuts the kernel.
+    pub near_surface: NearSurface,
 }
 
 impl Plugin for DensityDiffusionPlugin {
     fn build(&self, sim: &mut Simulation) {
-        sim.insert_resource(DensityDiffusion { delta: self.delta });
+        sim.insert_resource(DensityDiffusion {
+            delta: self.delta,
+            near_surface: self.near_surface,
+        });
         let after_rates = super::continuity_momentum::continuity_momentum;
         match self.form {
             DiffusionForm::Antuono => sim.add_systems(
@@ -170,40 +205,21 @@ pub fn diffuse_density(mut store: ResMut<ParticleStore>, pass: DiffusionPass) {
     );
 }
 
-/// One particle's sums for its renormalised density gradient: M = Σⱼ Vⱼ (rⱼ − rᵢ) ⊗ ∇ᵢWᵢⱼ
-/// (row-major) and g = Σⱼ Vⱼ (ρⱼ − ρᵢ) ∇ᵢWᵢⱼ; ∇ρᵢᴸ = M⁻¹ g.
+/// One particle's sums for its renormalised density gradient ∇ρᵢᴸ: the kernel moments and
+/// g = Σⱼ Vⱼ (ρⱼ − ρᵢ) ∇ᵢWᵢⱼ.
 #[derive(Clone, Copy, Debug, Default, bytemuck::Zeroable, bytemuck::Pod)]
 #[repr(C)]
 struct GradientSum {
-    m: [Real; 4],
+    moments: KernelMoments,
     g: Vec2,
 }
 
 impl GradientSum {
-    /// Adds one neighbour's terms: d = rⱼ − rᵢ, ∇ᵢWᵢⱼ, Vⱼ and ρⱼ − ρᵢ.
+    /// Adds one neighbour's terms: d = rⱼ − rᵢ, ∇ᵢWᵢⱼ, Wᵢⱼ, Vⱼ and ρⱼ − ρᵢ.
     #[inline(always)]
-    fn add(&mut self, d: Vec2, grad: Vec2, volume: Real, rho_ji: Real) {
-        let (d, grad) = (d * volume, grad);
-        self.m[0] += d.x * grad.x;
-        self.m[1] += d.x * grad.y;
-        self.m[2] += d.y * grad.x;
-        self.m[3] += d.y * grad.y;
+    fn add(&mut self, d: Vec2, grad: Vec2, w: Real, volume: Real, rho_ji: Real) {
+        self.moments.add(d, grad, w, volume);
         self.g += grad * (volume * rho_ji);
-    }
-
-    /// M⁻¹ g; g itself where M is near singular (a particle with almost no neighbours),
-    /// which is the full-support limit, M = I.
-    fn gradient(&self) -> Vec2 {
-        let [a, b, c, d] = self.m;
-        let det = a * d - b * c;
-        let scale = a * a + b * b + c * c + d * d;
-        // NaN sums (a failing run) fall back too, and the diagnostics report them.
-        if det.abs() <= 1e-3 * scale || det.is_nan() {
-            return self.g;
-        }
-        // The rows of M are d_x ∇W and d_y ∇W: ∇ρᴸ solves Mᵀ x = g, as Σ Vⱼ (ρⱼ − ρᵢ)∇W =
-        // Σ Vⱼ ((rⱼ − rᵢ)·∇ρ) ∇W = Mᵀ ∇ρ for a linear field.
-        Vec2::new(d * self.g.x - c * self.g.y, -b * self.g.x + a * self.g.y) / det
     }
 }
 
@@ -227,8 +243,9 @@ pub fn diffuse_density_renormalised(
 ) {
     let DiffusionPass { grid, ghosts, .. } = &pass;
     let (kernel, scale, eta2, field) = pass.constants();
+    let taper = pass.diffusion.near_surface == NearSurface::Taper;
     let n = store.len();
-    let (sums, gradients) = scratch.parts::<(GradientSum, Vec2)>((n, n));
+    let (sums, gradients, weights) = scratch.parts::<(GradientSum, Vec2, Real)>((n, n, n));
     sums.fill(GradientSum::default());
     let (view, out) = store.split();
     let (rho, mass, pos, vel, c) = (view.rho, view.mass, view.pos, view.vel, view.sound_speed);
@@ -243,27 +260,33 @@ pub fn diffuse_density_renormalised(
         &ghosts.pos,
         sums,
         move |s_i: &mut GradientSum, s_j: &mut GradientSum, i, j, r_ij, r| {
-            let grad = kernel.gradient(r_ij, r);
+            let (grad, w) = (kernel.gradient(r_ij, r), kernel.value(r));
             let rho_ji = rho[j] - rho[i];
             // For j: rᵢ − rⱼ = r_ij and ∇ⱼWⱼᵢ = −∇ᵢWᵢⱼ.
-            s_i.add(-r_ij, grad, mass[j] / rho[j], rho_ji);
-            s_j.add(r_ij, -grad, mass[i] / rho[i], -rho_ji);
+            s_i.add(-r_ij, grad, w, mass[j] / rho[j], rho_ji);
+            s_j.add(r_ij, -grad, w, mass[i] / rho[i], -rho_ji);
         },
         move |s_i: &mut GradientSum, i, g, r_ig, r| {
             let rho_g = ghost_rho(g);
-            let grad = kernel.gradient(r_ig, r);
+            let (grad, w) = (kernel.gradient(r_ig, r), kernel.value(r));
             s_i.add(
                 -r_ig,
                 grad,
+                w,
                 mass[source[g] as usize] / rho_g,
                 rho_g - rho[i],
             );
         },
     );
-    for (gradient, sum) in gradients.iter_mut().zip(sums.iter()) {
-        *gradient = sum.gradient();
+    for (i, sum) in sums.iter().enumerate() {
+        gradients[i] = sum.moments.renormalised(sum.g);
+        weights[i] = if taper {
+            full_support_weight(sum.moments.completeness(&kernel, mass[i] / rho[i]))
+        } else {
+            1.0
+        };
     }
-    let gradients = &*gradients;
+    let (gradients, weights) = (&*gradients, &*weights);
     grid.for_each_pair(
         view.pos,
         &ghosts.pos,
@@ -273,6 +296,8 @@ pub fn diffuse_density_renormalised(
             // ½(∇ρᵢ + ∇ρⱼ)·(rⱼ − rᵢ), rⱼ − rᵢ = −rᵢⱼ.
             let linear_ji = -0.5 * (gradients[i] + gradients[j]).dot(r_ij);
             let rho_ji = rho[j] - rho[i];
+            // One weight for the pair keeps the term antisymmetric (conservative).
+            let scale = scale * weights[i].min(weights[j]);
             s_i.drho += scale * pair_term(rho_ji, linear_ji, along, r, eta2) * mass[j] / rho[j];
             s_j.drho += scale * pair_term(-rho_ji, -linear_ji, along, r, eta2) * mass[i] / rho[i];
         },
@@ -281,6 +306,7 @@ pub fn diffuse_density_renormalised(
             let along = -r_ig.dot(kernel.gradient(r_ig, r));
             let linear_gi = -gradients[i].dot(r_ig);
             s_i.drho += scale
+                * weights[i].min(weights[source[g] as usize])
                 * pair_term(rho_g - rho[i], linear_gi, along, r, eta2)
                 * mass[source[g] as usize]
                 / rho_g;

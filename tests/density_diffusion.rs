@@ -1,7 +1,8 @@
 //! δ-SPH density diffusion against its formula summed over every pair by brute force, and
 //! its properties: it smooths a density bump; Fourtakas et al. 2019's form leaves a fluid at
 //! rest in hydrostatic balance alone; Antuono et al. 2010's renormalised form leaves any
-//! linear density field alone, next to the free surface too.
+//! linear density field alone, next to the free surface too; tapered off near the free surface
+//! it leaves the surface layer alone and the interior as it was.
 
 use slosh_ecs::particles::ParticleStore;
 use slosh_ecs::prelude::*;
@@ -38,21 +39,23 @@ fn after(store: Res<ParticleStore>, clock: Res<SimClock>, mut seen: ResMut<Seen>
     }
 }
 
-/// The diffusion's two forms.
+/// The diffusion's two forms, and Antuono's tapered off near the free surface.
 #[derive(Clone, Copy, PartialEq)]
 enum Form {
     Fourtakas,
     Antuono,
+    AntuonoTapered,
 }
 
 /// A tank at rest with δ-SPH of `form`, its densities perturbed by `bump`; what the first
 /// predictor evaluation saw.
 fn first_evaluation(form: Form, bump: impl Fn(Point) -> Real) -> (Seen, f64, f64) {
     let name = match form {
-        Form::Fourtakas => "Fourtakas",
-        Form::Antuono => "Antuono",
+        Form::Fourtakas => "form: Fourtakas",
+        Form::Antuono => "form: Antuono",
+        Form::AntuonoTapered => "form: Antuono, near_surface: Taper",
     };
-    let diffusion = format!("scheme.density_diffusion=Some((delta: 0.1, form: {name}))");
+    let diffusion = format!("scheme.density_diffusion=Some((delta: 0.1, {name}))");
     let scene = common::scene(
         "hydrostatic.ron",
         &[
@@ -66,7 +69,9 @@ fn first_evaluation(form: Form, bump: impl Fn(Point) -> Real) -> (Seen, f64, f64
     let before = before.after(continuity_momentum).in_set(EvalSet::Rates);
     match form {
         Form::Fourtakas => sim.add_systems(Evaluation, before.before(diffuse_density)),
-        Form::Antuono => sim.add_systems(Evaluation, before.before(diffuse_density_renormalised)),
+        Form::Antuono | Form::AntuonoTapered => {
+            sim.add_systems(Evaluation, before.before(diffuse_density_renormalised))
+        }
     };
     sim.add_systems(Evaluation, after.in_set(EvalSet::Last));
     sim.initialise().unwrap();
@@ -197,4 +202,58 @@ fn the_renormalised_form_leaves_a_linear_field_alone_at_the_free_surface() {
         antuono_rate < 2e-3 * fourtakas_rate,
         "renormalised {antuono_rate} against {fourtakas_rate}"
     );
+}
+
+/// Tapered off where the free surface cuts the kernel: a density bump in the top row changes
+/// no rate of the top row (each of its pairs has a particle whose support is cut: weight
+/// 0), where the plain form diffuses it; a bump deep inside changes the same rates as the
+/// plain form's, to round-off (every pair it reaches has full supports: weight 1).
+#[test]
+fn the_taper_leaves_the_surface_layer_alone_and_the_interior_as_it_was() {
+    let (spacing, depth) = (0.03, 0.3);
+    let top_row = |p: Point| p.y > depth - spacing;
+    let top_bump = |p: Point| if top_row(p) { 1.0 } else { 0.0 };
+    let (plain, ..) = first_evaluation(Form::Antuono, top_bump);
+    let (tapered, ..) = first_evaluation(Form::AntuonoTapered, top_bump);
+    let change = |s: &Seen, k: usize| wide(s.after[k] - s.before[k]);
+    let top: Vec<usize> = (0..plain.pos.len())
+        .filter(|&k| top_row(plain.pos[k]))
+        .collect();
+    assert!(top.len() > 20, "{} particles in the top row", top.len());
+    let plain_top = top
+        .iter()
+        .map(|&k| change(&plain, k).abs())
+        .fold(0.0, f64::max);
+    let tapered_top = top
+        .iter()
+        .map(|&k| change(&tapered, k).abs())
+        .fold(0.0, f64::max);
+    assert!(plain_top > 0.0);
+    assert!(
+        tapered_top < 1e-12 * plain_top,
+        "tapered {tapered_top} against plain {plain_top}"
+    );
+
+    // Deep enough that no bumped particle's support reaches the two top rows, the only ones
+    // whose support the surface cuts at this spacing.
+    let centre = Point::new(0.0, 0.08);
+    let deep_bump = |p: Point| {
+        if (p - centre).length() < 0.035 {
+            1.0
+        } else {
+            0.0
+        }
+    };
+    let (plain, ..) = first_evaluation(Form::Antuono, deep_bump);
+    let (tapered, ..) = first_evaluation(Form::AntuonoTapered, deep_bump);
+    let scale = (0..plain.pos.len())
+        .map(|k| change(&plain, k).abs())
+        .fold(0.0, f64::max);
+    for k in (0..plain.pos.len()).filter(|&k| (plain.pos[k] - centre).length() < 0.035) {
+        let (a, b) = (change(&plain, k), change(&tapered, k));
+        assert!(
+            (a - b).abs() < 1e-9 * scale,
+            "particle {k}: {b} against {a}"
+        );
+    }
 }
