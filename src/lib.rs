@@ -7,8 +7,10 @@
 //! * `src/` is the **engine**: the data model ([`particles`]), the schedule and its ordered
 //!   system sets ([`schedule`]), the simulation driver and plugin trait ([`simulation`]), the
 //!   cell-sorted neighbour grid ([`neighbours`]), the kernel ([`kernel`]), the tank
-//!   ([`tank`]), scenes in RON ([`scene`]), output to MCAP ([`output`]) and the command line
-//!   ([`cli`]), and the per-set timer behind `bench --profile` ([`profile`]).
+//!   ([`tank`]), scenes in RON ([`scene`]), the topics probes publish ([`probe_topics`]) and
+//!   the run's statistics ([`run_stats`]); and above it, the front ends: output to MCAP
+//!   ([`output`]), the command line ([`cli`]), the validation suite, studies, sweeps and
+//!   pictures, and the per-set timer behind `bench --profile` ([`profile`]).
 //! * `systems/` holds the **physics and probes**: one file per system (equation of state,
 //!   continuity + momentum, free-surface detection, APD, VXSPH, ...), each a [`Plugin`]
 //!   written against the same public API a user's plugin uses. See [`systems`].
@@ -28,8 +30,10 @@ pub mod neighbours;
 pub mod output;
 pub mod particles;
 pub mod plot;
+pub mod probe_topics;
 pub mod profile;
 pub mod render;
+pub mod run_stats;
 pub mod scene;
 pub mod schedule;
 pub mod simulation;
@@ -51,11 +55,11 @@ pub mod prelude {
     pub use crate::kernel::QuinticKernel;
     pub use crate::math::{Point, Real, Vec2, narrow2, wide, wide2};
     pub use crate::neighbours::NeighbourGrid;
-    pub use crate::output::{ProbeTopicId, ProbeTopics, ProbeValue};
     pub use crate::particles::{
         Density, Mass, ParticleId, ParticleShifts, ParticleStore, Phase, Position, Pressure,
         Velocity,
     };
+    pub use crate::probe_topics::{ProbeTopicId, ProbeTopics, ProbeValue};
     pub use crate::scene::Scene;
     pub use crate::schedule::{EvalSet, Evaluation, NeighbourSearch, SearchSet, Step, StepSet};
     pub use crate::simulation::{Plugin, PluginSet, Simulation};

@@ -7,11 +7,11 @@ use crate::diagnostics::{self, Diagnosis, RunStatus};
 use crate::fluid::Fluid;
 use crate::math::Real;
 use crate::neighbours::NeighbourGrid;
-use crate::output::ProbeTopics;
 use crate::particles::{
     FluidLattice, GhostParticles, ParticleShifts, ParticleStore, SlotScratch, clear_shifts,
     spawn_fluid, sync,
 };
+use crate::probe_topics::ProbeTopics;
 use crate::scene::Scene;
 use crate::schedule::{
     Evaluation, NeighbourSearch, Step, StepSet, evaluation_schedule, neighbour_search_schedule,
@@ -240,8 +240,8 @@ impl Simulation {
     }
 
     /// Whole-fluid statistics of the current state (what `/stats` carries).
-    pub fn stats(&self) -> crate::output::RunStats {
-        crate::output::RunStats::measure(
+    pub fn stats(&self) -> crate::run_stats::RunStats {
+        crate::run_stats::RunStats::measure(
             self.world.resource::<ParticleStore>(),
             self.world.resource::<GhostParticles>().len(),
             self.world.resource::<Fluid>(),

@@ -18,9 +18,9 @@
 
 use crate::fluid::Fluid;
 use crate::math::wide;
-use crate::output::{ProbeTopicId, ProbeTopics, ProbeValue};
 use crate::particles::{Phase, Position};
 use crate::prelude::*;
+use crate::probe_topics::{ProbeTopicId, ProbeTopics, ProbeValue};
 use crate::scene::{Findings, Form, SceneBlock, Section, check_name};
 
 /// The scene's elevation probes, `probes: [...]`; none, no probe system.

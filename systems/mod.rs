@@ -3,7 +3,7 @@
 //! user's plugin has. What they hand back to the engine goes through engine resources a
 //! user's plugin can fill as well: the wall contacts ([`crate::tank::WallContacts`]), the
 //! moves made after the pair passes ([`crate::particles::ParticleShifts`]) and the probes'
-//! MCAP topics ([`crate::output::ProbeTopics`]); the engine names no stock system
+//! MCAP topics ([`crate::probe_topics::ProbeTopics`]); the engine names no stock system
 //! (`tests/layering.rs`). A system with settings declares them beside itself as its scene
 //! block ([`crate::scene::SceneBlock`]: the field's type, its checks, the plugin it switches
 //! on), listed once in [`stock_blocks`]; the "on when" column names the block.

@@ -6,6 +6,12 @@
 //! blocks a scene file may hold, registered before any scene is read), the validation suite
 //! (which reads the stock probes' readings) and the studies (which vary the stock scheme's
 //! blocks). `lib.rs` declares the module (`pub mod systems`), which neither pattern matches.
+//!
+//! And the engine does not depend on its front ends: the modules that hold the data model,
+//! the schedule, the scene and the simulation name neither the output nor the command
+//! line, the validation suite, the studies, the sweeps, the pictures, the profiler or the
+//! checkpoints, which are built on them (so that each front end can change, or be left
+//! out, without touching the engine).
 
 use std::path::Path;
 
@@ -54,4 +60,91 @@ fn engine_modules_do_not_name_the_stock_systems() {
         }
     }
     assert!(offenders.is_empty(), "{}", offenders.join("\n"));
+}
+
+/// The engine's modules (files and folders under `src/`).
+const ENGINE: [&str; 15] = [
+    "clock.rs",
+    "diagnostics.rs",
+    "fluid.rs",
+    "kernel.rs",
+    "math.rs",
+    "motion.rs",
+    "neighbours/",
+    "particles/",
+    "probe_topics.rs",
+    "run_stats.rs",
+    "scene/",
+    "schedule.rs",
+    "simulation.rs",
+    "tank.rs",
+    "workers.rs",
+];
+
+/// The modules built on the engine.
+const FRONT_ENDS: [&str; 9] = [
+    "output",
+    "cli",
+    "validation",
+    "studies",
+    "sweep",
+    "render",
+    "plot",
+    "profile",
+    "checkpoint",
+];
+
+/// Whether `line` names `module` of the crate: `crate::module` or `module` inside a
+/// `crate::{...}` list.
+fn names_module(line: &str, module: &str) -> bool {
+    let is_path_end = |rest: &str| !rest.starts_with(|c: char| c.is_alphanumeric() || c == '_');
+    if let Some(at) = line.find(&format!("crate::{module}")) {
+        return is_path_end(&line[at + "crate::".len() + module.len()..]);
+    }
+    line.find("crate::{").is_some_and(|at| {
+        line[at..]
+            .split(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .any(|word| word == module)
+    })
+}
+
+#[test]
+fn the_engine_does_not_name_its_front_ends() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    let mut offenders = Vec::new();
+    let mut engine_files = 0;
+    for file in files {
+        let relative = file
+            .strip_prefix(&src)
+            .unwrap()
+            .to_string_lossy()
+            .replace('\\', "/");
+        if !ENGINE.iter().any(|engine| relative.starts_with(engine)) {
+            continue;
+        }
+        engine_files += 1;
+        let text = std::fs::read_to_string(&file).unwrap();
+        for (n, line) in text.lines().enumerate() {
+            for module in FRONT_ENDS {
+                if names_module(line, module) {
+                    offenders.push(format!("src/{relative}:{}: {}", n + 1, line.trim()));
+                }
+            }
+        }
+    }
+    assert!(engine_files > 20, "{engine_files} engine files");
+    assert!(offenders.is_empty(), "{}", offenders.join("\n"));
+}
+
+#[test]
+fn a_front_end_path_is_recognised_and_a_longer_name_is_not() {
+    assert!(names_module("use crate::output::ProbeTopics;", "output"));
+    assert!(names_module("use crate::{clock, output};", "output"));
+    assert!(!names_module("use crate::outputs::X;", "output"));
+    assert!(!names_module(
+        "use crate::probe_topics::ProbeTopics;",
+        "output"
+    ));
 }

@@ -5,12 +5,11 @@
 
 pub mod csv;
 mod mcap_file;
-mod probe_topics;
-mod stats;
 
 pub use mcap_file::{McapOutputPlugin, RunMetadata, close_output};
-pub use probe_topics::{ProbeTopic, ProbeTopicId, ProbeTopics, ProbeValue};
-pub use stats::RunStats;
+// The engine's, which the output writes; re-exported under their first paths.
+pub use crate::probe_topics::{ProbeTopic, ProbeTopicId, ProbeTopics, ProbeValue};
+pub use crate::run_stats::RunStats;
 
 use crate::clock::SimClock;
 use bevy_ecs::prelude::*;
