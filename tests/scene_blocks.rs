@@ -133,6 +133,18 @@ fn a_bad_block_value_is_a_located_error() {
     )
     .unwrap_err();
     assert!(set.origin.starts_with("--set scheme.breeze="), "{set}");
+
+    // Of two overrides of one field the last one wins, and is the one named.
+    let twice = load_str(
+        &scene_text(""),
+        "breeze.ron",
+        &[
+            "scheme.breeze=Some((strength: 1))".to_string(),
+            "scheme.breeze.strength=-500".to_string(),
+        ],
+    )
+    .unwrap_err();
+    assert_eq!(twice.origin, "--set scheme.breeze.strength=-500", "{twice}");
 }
 
 #[test]

@@ -36,7 +36,7 @@ impl Finding {
     /// The finding as a located [`SceneError`]: the field's line and column in `text`, or the
     /// `--set` override that set it.
     pub fn to_error(&self, origin: &str, text: &str, overrides: &[String]) -> SceneError {
-        if let Some(arg) = overrides.iter().find(|a| {
+        if let Some(arg) = overrides.iter().rev().find(|a| {
             a.split_once('=')
                 .is_some_and(|(p, _)| field_within(&self.field, p.trim()))
         }) {
