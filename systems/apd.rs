@@ -366,3 +366,105 @@ pub fn apd_shift(
             *moved += shift;
         });
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::systems::test_cloud;
+
+    /// The state APD's sums read and the positions after its shift, in the first step.
+    #[derive(Resource, Default)]
+    struct Seen {
+        pos: Vec<Point>,
+        vel: Vec<Vec2>,
+        phase: Vec<Phase>,
+        ghost_pos: Vec<Point>,
+        ghost_vel: Vec<Vec2>,
+        shifted: Vec<Point>,
+    }
+
+    fn before(store: Res<ParticleStore>, ghosts: Res<GhostParticles>, mut seen: ResMut<Seen>) {
+        if seen.pos.is_empty() {
+            seen.pos.clone_from(&store.pos);
+            seen.vel.clone_from(&store.vel);
+            seen.phase.clone_from(&store.phase);
+            seen.ghost_pos.clone_from(&ghosts.pos);
+            seen.ghost_vel.clone_from(&ghosts.vel);
+        }
+    }
+
+    fn after(store: Res<ParticleStore>, mut seen: ResMut<Seen>) {
+        if seen.shifted.is_empty() {
+            seen.shifted.clone_from(&store.pos);
+        }
+    }
+
+    const SPACING: f64 = 0.05;
+    const MAX_SHIFT: f64 = 0.002;
+
+    #[test]
+    fn the_shift_is_eq_10_with_eq_11s_coefficient_summed_over_every_pair() {
+        let scene = test_cloud::scene(&[&format!(
+            "scheme.shifting=Some((velocity: Local, beta: 1.0, max_shift: {}))",
+            MAX_SHIFT / SPACING
+        )]);
+        let mut sim = Simulation::from_scene(&scene);
+        test_cloud::perturb(&mut sim, SPACING, 0.2, 0.3, 0.0);
+        sim.insert_resource(Seen::default());
+        sim.add_systems(
+            Step,
+            (before.before(apd_sums), after.after(apd_shift)).in_set(StepSet::Shifting),
+        );
+        sim.step().unwrap_or_else(|d| panic!("{d}"));
+        let kernel = sim.world.resource::<crate::fluid::Fluid>().kernel;
+        let dt = sim.clock().dt;
+        let s = sim.world.remove_resource::<Seen>().unwrap();
+        let support = wide(kernel.support());
+        let (mut capped, mut free, mut surface) = (0, 0, 0);
+        for i in 0..s.pos.len() {
+            let moved = s.shifted[i] - s.pos[i];
+            if s.phase[i] != Phase::Interior {
+                assert_eq!(moved, Point::ZERO, "surface particle {i}");
+                surface += 1;
+                continue;
+            }
+            let neighbours = (0..s.pos.len())
+                .filter(|&j| j != i)
+                .map(|j| (s.pos[j], s.vel[j]))
+                .chain(s.ghost_pos.iter().copied().zip(s.ghost_vel.iter().copied()));
+            let (mut push, mut du, mut w_sum, mut dist, mut n) =
+                (Point::ZERO, Point::ZERO, 0.0, 0.0, 0.0);
+            for (p, v) in neighbours {
+                let r_ij = s.pos[i] - p;
+                let r = r_ij.length();
+                if r >= support {
+                    continue;
+                }
+                let w = wide(kernel.value(r as Real));
+                push += r_ij / (r * r * r);
+                du += wide2(s.vel[i] - v) * w;
+                w_sum += w;
+                dist += r;
+                n += 1.0;
+            }
+            // Eq. 11: u_c = |Σ(uᵢ − uⱼ)W / ΣW|; Eq. 10: δr = β Σ rᵢⱼ/r³ · r₀² u_c Δt.
+            let r0 = dist / n;
+            let exact = push * (r0 * r0 * (du / w_sum).length() * dt);
+            let exact = if exact.length() > MAX_SHIFT {
+                capped += 1;
+                exact * (MAX_SHIFT / exact.length())
+            } else {
+                free += 1;
+                exact
+            };
+            assert!(
+                (moved - exact).length() < 1e-9 * exact.length() + 1e-15,
+                "particle {i}: moved {moved} against {exact}"
+            );
+        }
+        assert!(
+            capped > 0 && free > 0 && surface > 0,
+            "{capped} {free} {surface}"
+        );
+    }
+}

@@ -248,3 +248,139 @@ pub fn continuity_momentum(
         .with_min_len(512)
         .for_each(|(rates, rho)| rates.drho *= rho);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::systems::FreeSlipWallsPlugin;
+    use crate::systems::test_cloud::{self, Snapshot, take_snapshot};
+
+    const SPACING: f64 = 0.05;
+
+    /// The rates right after this pass, on a displaced, moving, uneven cloud with a strong
+    /// Π (α = 0.5, so that its share is well above round-off), with or without the walls.
+    fn rates(walls: bool) -> (Snapshot, Fluid, Viscosity) {
+        let scene = test_cloud::scene(&["scheme.viscosity=Some((alpha: 0.5, theta: 0.05))"]);
+        let mut sim = Simulation::from_scene_with(&scene, |set| {
+            if !walls {
+                set.disable::<FreeSlipWallsPlugin>();
+            }
+        });
+        test_cloud::perturb(&mut sim, SPACING, 0.2, 0.3, 0.5);
+        let (snapshot, sim) = test_cloud::first_evaluation(sim, |sim| {
+            sim.add_systems(
+                Evaluation,
+                take_snapshot
+                    .after(continuity_momentum)
+                    .in_set(EvalSet::Rates),
+            );
+        });
+        let fluid = *sim.world.resource::<Fluid>();
+        let viscosity = *sim.world.resource::<Viscosity>();
+        (snapshot, fluid, viscosity)
+    }
+
+    /// Eqs. 6–9 summed over every other particle and every ghost, from the formulas as the
+    /// paper writes them.
+    fn brute_force(s: &Snapshot, fluid: &Fluid, viscosity: &Viscosity) -> Vec<(Vec2, Real)> {
+        let kernel = fluid.kernel;
+        let h = kernel.h();
+        let neighbours = |i: usize| {
+            let fluid = (0..s.pos.len()).filter(move |&j| j != i).map(|j| {
+                (
+                    s.pos[j],
+                    s.vel[j],
+                    s.rho[j],
+                    s.mass[j],
+                    s.pressure[j],
+                    s.sound_speed[j],
+                )
+            });
+            let ghosts = (0..s.ghost_pos.len()).map(|g| {
+                let (pos, vel, rho) = (s.ghost_pos[g], s.ghost_vel[g], s.ghost_rho[g]);
+                (
+                    pos,
+                    vel,
+                    rho,
+                    s.ghost_mass[g],
+                    s.ghost_pressure[g],
+                    s.ghost_sound_speed[g],
+                )
+            });
+            fluid.chain(ghosts)
+        };
+        (0..s.pos.len())
+            .map(|i| {
+                let (rho_i, p_i, c_i, u_i) = (s.rho[i], s.pressure[i], s.sound_speed[i], s.vel[i]);
+                let (mut acc, mut drho) = (Vec2::ZERO, 0.0);
+                for (pos, u_j, rho_j, m_j, p_j, c_j) in neighbours(i) {
+                    let r_ij = narrow2(s.pos[i] - pos);
+                    let r = r_ij.length();
+                    if r >= kernel.support() {
+                        continue;
+                    }
+                    let grad = kernel.gradient(r_ij, r);
+                    let u_ij = u_i - u_j;
+                    // Eqs. 8–9: Π only for approaching pairs.
+                    let pi = if u_ij.dot(r_ij) < 0.0 {
+                        let mu = h * u_ij.dot(r_ij) / (r * r + viscosity.theta * h * h);
+                        -viscosity.alpha * mu * 0.5 * (c_i + c_j) / (0.5 * (rho_i + rho_j))
+                    } else {
+                        0.0
+                    };
+                    acc -= grad * (m_j * (p_i / (rho_i * rho_i) + p_j / (rho_j * rho_j) + pi));
+                    drho += rho_i * m_j / rho_j * u_ij.dot(grad);
+                }
+                (acc, drho)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_rates_equal_eqs_6_to_9_summed_over_every_pair() {
+        let (s, fluid, viscosity) = rates(true);
+        assert!(!s.ghost_pos.is_empty());
+        let exact = brute_force(&s, &fluid, &viscosity);
+        let acc_scale = exact.iter().fold(0.0, |m: Real, e| m.max(e.0.length()));
+        let drho_scale = exact.iter().fold(0.0, |m: Real, e| m.max(e.1.abs()));
+        assert!(
+            acc_scale > 1.0 && drho_scale > 1.0,
+            "{acc_scale} {drho_scale}"
+        );
+        for (i, ((acc, drho), rates)) in exact.iter().zip(&s.rates).enumerate() {
+            assert!(
+                (rates.acc - *acc).length() < 1e-9 * acc_scale,
+                "particle {i}: Du/Dt {} against {acc}",
+                rates.acc
+            );
+            assert!(
+                (rates.drho - drho).abs() < 1e-9 * drho_scale,
+                "particle {i}: Dρ/Dt {} against {drho}",
+                rates.drho
+            );
+        }
+    }
+
+    #[test]
+    fn the_pair_forces_conserve_momentum_and_angular_momentum() {
+        let (s, ..) = rates(false);
+        let (mut momentum, mut angular, mut scale, mut angular_scale) = (Vec2::ZERO, 0.0, 0.0, 0.0);
+        for (i, rates) in s.rates.iter().enumerate() {
+            let force = rates.acc * s.mass[i];
+            let r = narrow2(s.pos[i]);
+            momentum += force;
+            angular += r.perp_dot(force);
+            scale += force.length();
+            angular_scale += r.length() * force.length();
+        }
+        assert!(scale > 0.0);
+        assert!(
+            momentum.length() < 1e-12 * scale,
+            "{momentum} against {scale}"
+        );
+        assert!(
+            angular.abs() < 1e-12 * angular_scale,
+            "{angular} against {angular_scale}"
+        );
+    }
+}

@@ -153,3 +153,108 @@ pub fn mirror_ghosts(
     };
     ghosts.mirror_from(&store, body_force);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::systems::test_cloud::{self, Snapshot, take_snapshot};
+    use crate::tank::Mirror;
+
+    const SPACING: f64 = 0.05;
+
+    /// The ghosts as the first evaluation mirrors them, on a displaced, moving, uneven
+    /// cloud in a tank at rest, under `rule`.
+    fn ghosts(rule: &str) -> (Snapshot, Fluid, Tank) {
+        let scene = test_cloud::scene(&[&format!("scheme.wall_pressure={rule}")]);
+        let mut sim = Simulation::from_scene(&scene);
+        test_cloud::perturb(&mut sim, SPACING, 0.2, 0.3, 0.5);
+        let (snapshot, sim) = test_cloud::first_evaluation(sim, |sim| {
+            sim.add_systems(
+                Evaluation,
+                take_snapshot.after(mirror_ghosts).in_set(EvalSet::Ghosts),
+            );
+        });
+        let (fluid, tank) = (
+            *sim.world.resource::<Fluid>(),
+            *sim.world.resource::<Tank>(),
+        );
+        (snapshot, fluid, tank)
+    }
+
+    #[test]
+    fn a_ghost_is_its_source_mirrored_with_the_pressure_of_its_rule() {
+        for rule in ["BodyForce", "Mirror"] {
+            let (s, fluid, _) = ghosts(rule);
+            assert!(s.ghost_pos.len() > 20, "{} ghosts", s.ghost_pos.len());
+            let mut raised = 0;
+            for g in 0..s.ghost_pos.len() {
+                let (k, m) = (s.ghost_source[g] as usize, s.ghost_mirror[g]);
+                let (p, v) = (s.pos[k], s.vel[k]);
+                // Across a wall at w, x ↦ 2w − x; free slip: the normal component of the
+                // velocity reverses, the tangential one stays.
+                let (x, vx) = m
+                    .across_x
+                    .map_or((p.x, v.x), |w| (2.0 * wide(w) - p.x, -v.x));
+                let (z, vz) = m
+                    .across_z
+                    .map_or((p.y, v.y), |w| (2.0 * wide(w) - p.y, -v.y));
+                assert!(m.across_x.is_some() || m.across_z.is_some(), "ghost {g}");
+                assert_eq!(s.ghost_pos[g], Point::new(x, z), "ghost {g}");
+                assert_eq!(s.ghost_vel[g], Vec2::new(vx, vz), "ghost {g}");
+                let same = [
+                    (s.ghost_rho[g], s.rho[k]),
+                    (s.ghost_mass[g], s.mass[k]),
+                    (s.ghost_sound_speed[g], s.sound_speed[k]),
+                ];
+                assert!(same.iter().all(|(a, b)| a == b), "ghost {g}: {same:?}");
+                // The tank is at rest: the body force is gravity alone.
+                let lift = s.rho[k] * -fluid.gravity * narrow2(s.ghost_pos[g] - s.pos[k]).y;
+                let expected = match rule {
+                    "BodyForce" => s.pressure[k] + lift.max(0.0),
+                    _ => s.pressure[k],
+                };
+                let p = s.ghost_pressure[g];
+                assert!(
+                    (p - expected).abs() <= 1e-9 * expected.abs().max(1.0),
+                    "{rule} ghost {g}: {p} against {expected}"
+                );
+                raised += usize::from(p > s.pressure[k]);
+            }
+            // Under the bottom the rule raises the pressure; mirroring never does.
+            assert_eq!(raised > 0, rule == "BodyForce", "{rule}: {raised} raised");
+        }
+    }
+
+    #[test]
+    fn every_image_within_reach_of_the_fluid_has_its_ghost() {
+        let (s, fluid, tank) = ghosts("BodyForce");
+        let support = wide(fluid.kernel.support());
+        let walls_x = [None, Some(tank.left()), Some(tank.right())];
+        let walls_z = [None, Some(0.0), Some(tank.height)];
+        let mut needed = 0;
+        for k in 0..s.pos.len() {
+            for across_x in walls_x {
+                for across_z in walls_z {
+                    let mirror = Mirror { across_x, across_z };
+                    if mirror == Mirror::default() {
+                        continue;
+                    }
+                    let image = mirror.position(s.pos[k]);
+                    if !s.pos.iter().any(|p| (*p - image).length() < support) {
+                        continue;
+                    }
+                    needed += 1;
+                    let found = (0..s.ghost_pos.len())
+                        .any(|g| s.ghost_source[g] as usize == k && s.ghost_mirror[g] == mirror);
+                    assert!(
+                        found,
+                        "particle {k} at {}: no ghost across {mirror:?}",
+                        s.pos[k]
+                    );
+                }
+            }
+        }
+        // Bottom, both side walls and both bottom corners.
+        assert!(needed > 40, "{needed} images needed");
+    }
+}

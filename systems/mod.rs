@@ -39,6 +39,8 @@ pub mod neighbour_grid;
 pub mod predictor_corrector;
 pub mod pressure_sensors;
 pub mod tank_motion;
+#[cfg(test)]
+pub mod test_cloud;
 pub mod vxsph;
 pub mod wall_loads;
 

@@ -106,3 +106,101 @@ pub fn correct(
             *r = start.rho[k] + f.drho * dt;
         });
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::particles::Rates;
+    use crate::systems::test_cloud;
+    use crate::systems::{BodyForcePlugin, ContinuityMomentumPlugin, FreeSlipWallsPlugin};
+    use std::f64::consts::PI;
+
+    const OMEGA: f64 = 2.0 * PI;
+    const CENTRE: Point = Point::new(0.0, 0.15);
+    const DECAY: f64 = 2.0;
+    const REST: f64 = 1000.0;
+
+    /// Rates of a smooth problem in place of the pair loop: every particle a harmonic
+    /// oscillator about `CENTRE`, every density relaxing to `REST`.
+    struct Oscillators;
+
+    fn oscillator_rates(mut store: ResMut<ParticleStore>) {
+        let ParticleStore {
+            pos, rho, rates, ..
+        } = &mut *store;
+        for ((p, r), rate) in pos.iter().zip(rho.iter()).zip(rates.iter_mut()) {
+            *rate = Rates {
+                acc: narrow2((*p - CENTRE) * -(OMEGA * OMEGA)),
+                drho: (-DECAY * (wide(*r) - REST)) as Real,
+            };
+        }
+    }
+
+    impl Plugin for Oscillators {
+        fn build(&self, sim: &mut Simulation) {
+            sim.add_systems(Evaluation, oscillator_rates.in_set(EvalSet::Rates));
+        }
+    }
+
+    /// The largest position and density errors against the exact solution at t = 0.3 s
+    /// (not a turning point of the oscillators, where the phase error would not show),
+    /// stepping with `dt`.
+    fn errors(dt: f64) -> (f64, f64) {
+        let time_step = format!("scheme.time_step={dt}");
+        let scene = test_cloud::scene(&[&time_step, "scheme.density_correction=None"]);
+        let mut sim = Simulation::from_scene_with(&scene, |set| {
+            set.replace::<ContinuityMomentumPlugin>(Oscillators)
+                .disable::<BodyForcePlugin>()
+                .disable::<FreeSlipWallsPlugin>();
+        });
+        sim.initialise().unwrap_or_else(|d| panic!("{d}"));
+        let start: Vec<(Point, f64)> = {
+            let store = sim.world.resource::<ParticleStore>();
+            let ids = &store.id;
+            let mut by_id = vec![(Point::ZERO, 0.0); ids.len()];
+            for (k, &id) in ids.iter().enumerate() {
+                by_id[id as usize] = (store.pos[k], wide(store.rho[k]) + 5.0);
+            }
+            by_id
+        };
+        // Densities off rest by 5 kg/m³, so that their relaxation shows.
+        {
+            let mut q = sim.world.query::<&mut Density>();
+            for mut rho in q.iter_mut(&mut sim.world) {
+                rho.0 += 5.0;
+            }
+        }
+        let steps = (0.3 / dt).round() as usize;
+        for _ in 0..steps {
+            sim.step().unwrap_or_else(|d| panic!("{d}"));
+        }
+        let t = sim.clock().time;
+        let store = sim.world.resource::<ParticleStore>();
+        let (mut pos_error, mut rho_error) = (0.0f64, 0.0f64);
+        for (k, &id) in store.id.iter().enumerate() {
+            let (p0, rho0) = start[id as usize];
+            // From rest: r(t) = c + (r₀ − c) cos ωt; ρ(t) = ρ_rest + (ρ₀ − ρ_rest) e^(−λt).
+            let exact = CENTRE + (p0 - CENTRE) * (OMEGA * t).cos();
+            let exact_rho = REST + (rho0 - REST) * (-DECAY * t).exp();
+            pos_error = pos_error.max((store.pos[k] - exact).length());
+            rho_error = rho_error.max((wide(store.rho[k]) - exact_rho).abs());
+        }
+        (pos_error, rho_error)
+    }
+
+    #[test]
+    fn the_integration_is_second_order_on_a_smooth_problem() {
+        let (coarse, fine) = (errors(1.5e-3), errors(7.5e-4));
+        let position_order = (coarse.0 / fine.0).log2();
+        let density_order = (coarse.1 / fine.1).log2();
+        assert!(coarse.0 > 1e-6 && coarse.1 > 1e-9, "{coarse:?} {fine:?}");
+        assert!(
+            (1.9..2.1).contains(&position_order),
+            "position order {position_order}: {coarse:?} {fine:?}"
+        );
+        assert!(
+            (1.9..2.1).contains(&density_order),
+            "density order {density_order}: {coarse:?} {fine:?}"
+        );
+    }
+}
