@@ -46,16 +46,6 @@ impl Mirror {
             self.across_z.map_or(p.y, |w| 2.0 * wide(w) - p.y),
         )
     }
-
-    /// Image of a velocity under the free-slip condition: the component normal to each wall
-    /// mirrored across changes sign, the tangential one is kept.
-    #[inline]
-    pub fn velocity(&self, v: Vec2) -> Vec2 {
-        Vec2::new(
-            if self.across_x.is_some() { -v.x } else { v.x },
-            if self.across_z.is_some() { -v.y } else { v.y },
-        )
-    }
 }
 
 impl Tank {
@@ -73,28 +63,6 @@ impl Tank {
     pub fn contains(&self, p: Point) -> bool {
         let (left, right) = (wide(self.left()), wide(self.right()));
         p.x >= left && p.x <= right && p.y >= 0.0 && p.y <= wide(self.height)
-    }
-
-    /// Specular reflection of a particle that has crossed a wall within the last step: its
-    /// position is mirrored back inside and its normal velocity reversed, the free-slip
-    /// wall's contact law. Returns true if the particle was outside.
-    pub fn reflect_inside(&self, p: &mut Point, v: &mut Vec2) -> bool {
-        let mut crossed = false;
-        for (wall, below) in [(wide(self.left()), true), (wide(self.right()), false)] {
-            if (below && p.x < wall) || (!below && p.x > wall) {
-                p.x = 2.0 * wall - p.x;
-                v.x = -v.x;
-                crossed = true;
-            }
-        }
-        for (wall, below) in [(0.0, true), (wide(self.height), false)] {
-            if (below && p.y < wall) || (!below && p.y > wall) {
-                p.y = 2.0 * wall - p.y;
-                v.y = -v.y;
-                crossed = true;
-            }
-        }
-        crossed
     }
 
     /// Calls `f` with each mirror image a particle at `p` needs: one per wall closer than

@@ -79,7 +79,7 @@ pub fn reflect_at_walls(
 ) {
     let ParticleStore { pos, vel, .. } = &mut *store;
     for (p, v) in pos.iter_mut().zip(vel.iter_mut()) {
-        if !tank.contains(*p) && tank.reflect_inside(p, v) {
+        if !tank.contains(*p) && reflect_inside(&tank, p, v) {
             contacts.total += 1;
         }
     }
@@ -136,7 +136,7 @@ pub fn build_ghosts(
         ghosts.source[d] = source;
         ghosts.mirror[d] = mirror;
     }
-    ghosts.mirror_from(&store, None);
+    mirror_from(&mut ghosts, &store, None);
 }
 
 /// Refreshes every ghost from its source particle's current state.
@@ -151,7 +151,76 @@ pub fn mirror_ghosts(
         WallPressure::BodyForce => Some((&*tank, fluid.gravity)),
         WallPressure::Mirror => None,
     };
-    ghosts.mirror_from(&store, body_force);
+    mirror_from(&mut ghosts, &store, body_force);
+}
+
+/// Specular reflection of a particle that has crossed a wall within the last step: its
+/// position is mirrored back inside and its normal velocity reversed, the free-slip wall's
+/// contact law. Returns true if the particle was outside.
+pub fn reflect_inside(tank: &Tank, p: &mut Point, v: &mut Vec2) -> bool {
+    let mut crossed = false;
+    for (wall, below) in [(wide(tank.left()), true), (wide(tank.right()), false)] {
+        if (below && p.x < wall) || (!below && p.x > wall) {
+            p.x = 2.0 * wall - p.x;
+            v.x = -v.x;
+            crossed = true;
+        }
+    }
+    for (wall, below) in [(0.0, true), (wide(tank.height), false)] {
+        if (below && p.y < wall) || (!below && p.y > wall) {
+            p.y = 2.0 * wall - p.y;
+            v.y = -v.y;
+            crossed = true;
+        }
+    }
+    crossed
+}
+
+/// The image of a velocity across the wall(s) of `mirror` under the free-slip condition:
+/// the component normal to each wall changes sign, the tangential one is kept (the wall is
+/// impermeable and exerts no shear).
+#[inline]
+pub fn free_slip_velocity(mirror: Mirror, v: Vec2) -> Vec2 {
+    Vec2::new(
+        if mirror.across_x.is_some() { -v.x } else { v.x },
+        if mirror.across_z.is_some() { -v.y } else { v.y },
+    )
+}
+
+/// Refreshes every ghost from its source: mirrored position, free-slip velocity, copied
+/// density, mass and sound speed. The pressure is the source's, plus ρ f·(r_ghost − r_source)
+/// when the tank's motion and gravity are given (f the body force per unit mass at the
+/// source, [`TankKinematics::body_force_at`]) and that term is positive: the wall-normal
+/// gradient ∂p/∂n = ρ f·n that the momentum equation requires at a wall at rest in the
+/// tank frame, where the body force presses the fluid onto the wall. Where it pulls the
+/// fluid off a wall (the roof under gravity, the trailing wall of an accelerating tank) the
+/// ghost keeps the source's pressure: a lower ghost pressure would draw surface particles,
+/// whose own pressure is zero, onto the wall.
+pub fn mirror_from(
+    ghosts: &mut GhostParticles,
+    store: &ParticleStore,
+    body_force: Option<(&TankKinematics, Real)>,
+) {
+    let field = body_force.map(|(tank, g)| tank.body_force_field(g));
+    for g in 0..ghosts.source.len() {
+        let s = ghosts.source[g] as usize;
+        let m = ghosts.mirror[g];
+        let pos = m.position(store.pos[s]);
+        ghosts.pos[g] = pos;
+        ghosts.vel[g] = free_slip_velocity(m, store.vel[s]);
+        ghosts.rho[g] = store.rho[s];
+        ghosts.mass[g] = store.mass[s];
+        let (rho, p) = (store.rho[s], store.pressure[s]);
+        let p = match &field {
+            Some(field) => {
+                let f = field.at(store.pos[s], store.vel[s]);
+                p + (rho * f.dot(narrow2(pos - store.pos[s]))).max(0.0)
+            }
+            None => p,
+        };
+        ghosts.pressure[g] = p;
+        ghosts.sound_speed[g] = store.sound_speed[s];
+    }
 }
 
 #[cfg(test)]

@@ -2,8 +2,8 @@
 //! never entities.
 
 use super::{FieldView, ParticleStore};
-use crate::math::{Point, Real, Vec2, narrow2};
-use crate::tank::{Mirror, TankKinematics};
+use crate::math::{Point, Real, Vec2};
+use crate::tank::Mirror;
 use bevy_ecs::prelude::*;
 
 /// Mirror images of the fluid particles near the walls, sorted by neighbour-grid cell.
@@ -72,42 +72,6 @@ impl GhostParticles {
     pub fn copy_density_from(&mut self, store: &ParticleStore) {
         for (rho, &s) in self.rho.iter_mut().zip(&self.source) {
             *rho = store.rho[s as usize];
-        }
-    }
-
-    /// Refreshes every ghost from its source: mirrored position and velocity, copied density,
-    /// mass and sound speed. The pressure is the source's, plus ρ f·(r_ghost − r_source) when
-    /// the tank's motion and gravity are given (f the body force per unit mass at the
-    /// source, [`TankKinematics::body_force_at`]) and that term is positive: the wall-normal
-    /// gradient ∂p/∂n = ρ f·n that the momentum equation requires at a wall at rest in the
-    /// tank frame, where the body force presses the fluid onto the wall. Where it pulls the
-    /// fluid off a wall (the roof under gravity, the trailing wall of an accelerating tank)
-    /// the ghost keeps the source's pressure: a lower ghost pressure would draw surface
-    /// particles, whose own pressure is zero, onto the wall.
-    pub fn mirror_from(
-        &mut self,
-        store: &ParticleStore,
-        body_force: Option<(&TankKinematics, Real)>,
-    ) {
-        let field = body_force.map(|(tank, g)| tank.body_force_field(g));
-        for g in 0..self.source.len() {
-            let s = self.source[g] as usize;
-            let m = self.mirror[g];
-            let pos = m.position(store.pos[s]);
-            self.pos[g] = pos;
-            self.vel[g] = m.velocity(store.vel[s]);
-            self.rho[g] = store.rho[s];
-            self.mass[g] = store.mass[s];
-            let (rho, p) = (store.rho[s], store.pressure[s]);
-            let p = match &field {
-                Some(field) => {
-                    let f = field.at(store.pos[s], store.vel[s]);
-                    p + (rho * f.dot(narrow2(pos - store.pos[s]))).max(0.0)
-                }
-                None => p,
-            };
-            self.pressure[g] = p;
-            self.sound_speed[g] = store.sound_speed[s];
         }
     }
 }
