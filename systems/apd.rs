@@ -370,34 +370,7 @@ pub fn apd_shift(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::systems::test_cloud;
-
-    /// The state APD's sums read and the positions after its shift, in the first step.
-    #[derive(Resource, Default)]
-    struct Seen {
-        pos: Vec<Point>,
-        vel: Vec<Vec2>,
-        phase: Vec<Phase>,
-        ghost_pos: Vec<Point>,
-        ghost_vel: Vec<Vec2>,
-        shifted: Vec<Point>,
-    }
-
-    fn before(store: Res<ParticleStore>, ghosts: Res<GhostParticles>, mut seen: ResMut<Seen>) {
-        if seen.pos.is_empty() {
-            seen.pos.clone_from(&store.pos);
-            seen.vel.clone_from(&store.vel);
-            seen.phase.clone_from(&store.phase);
-            seen.ghost_pos.clone_from(&ghosts.pos);
-            seen.ghost_vel.clone_from(&ghosts.vel);
-        }
-    }
-
-    fn after(store: Res<ParticleStore>, mut seen: ResMut<Seen>) {
-        if seen.shifted.is_empty() {
-            seen.shifted.clone_from(&store.pos);
-        }
-    }
+    use crate::systems::test_cloud::{self, in_first_step};
 
     const SPACING: f64 = 0.05;
     const MAX_SHIFT: f64 = 0.002;
@@ -410,19 +383,24 @@ mod tests {
         )]);
         let mut sim = Simulation::from_scene(&scene);
         test_cloud::perturb(&mut sim, SPACING, 0.2, 0.3, 0.0);
-        sim.insert_resource(Seen::default());
-        sim.add_systems(
-            Step,
-            (before.before(apd_sums), after.after(apd_shift)).in_set(StepSet::Shifting),
-        );
-        sim.step().unwrap_or_else(|d| panic!("{d}"));
+        let (snapshots, sim) = test_cloud::first_step(sim, |sim| {
+            sim.add_systems(
+                Step,
+                (
+                    in_first_step.before(apd_sums),
+                    in_first_step.after(apd_shift),
+                )
+                    .in_set(StepSet::Shifting),
+            );
+        });
         let kernel = sim.world.resource::<crate::fluid::Fluid>().kernel;
         let dt = sim.clock().dt;
-        let s = sim.world.remove_resource::<Seen>().unwrap();
+        let (s, shifted) = (&snapshots[0].store, &snapshots[1].store.pos);
+        let ghosts = &snapshots[0].ghosts;
         let support = wide(kernel.support());
         let (mut capped, mut free, mut surface) = (0, 0, 0);
-        for i in 0..s.pos.len() {
-            let moved = s.shifted[i] - s.pos[i];
+        for (i, after) in shifted.iter().enumerate() {
+            let moved = *after - s.pos[i];
             if s.phase[i] != Phase::Interior {
                 assert_eq!(moved, Point::ZERO, "surface particle {i}");
                 surface += 1;
@@ -431,7 +409,7 @@ mod tests {
             let neighbours = (0..s.pos.len())
                 .filter(|&j| j != i)
                 .map(|j| (s.pos[j], s.vel[j]))
-                .chain(s.ghost_pos.iter().copied().zip(s.ghost_vel.iter().copied()));
+                .chain(ghosts.pos.iter().copied().zip(ghosts.vel.iter().copied()));
             let (mut push, mut du, mut w_sum, mut dist, mut n) =
                 (Point::ZERO, Point::ZERO, 0.0, 0.0, 0.0);
             for (p, v) in neighbours {

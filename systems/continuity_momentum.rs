@@ -253,7 +253,7 @@ pub fn continuity_momentum(
 mod tests {
     use super::*;
     use crate::systems::FreeSlipWallsPlugin;
-    use crate::systems::test_cloud::{self, Snapshot, take_snapshot};
+    use crate::systems::test_cloud::{self, Snapshot, in_first_evaluation};
 
     const SPACING: f64 = 0.05;
 
@@ -267,17 +267,17 @@ mod tests {
             }
         });
         test_cloud::perturb(&mut sim, SPACING, 0.2, 0.3, 0.5);
-        let (snapshot, sim) = test_cloud::first_evaluation(sim, |sim| {
+        let (mut snapshots, sim) = test_cloud::first_step(sim, |sim| {
             sim.add_systems(
                 Evaluation,
-                take_snapshot
+                in_first_evaluation
                     .after(continuity_momentum)
                     .in_set(EvalSet::Rates),
             );
         });
         let fluid = *sim.world.resource::<Fluid>();
         let viscosity = *sim.world.resource::<Viscosity>();
-        (snapshot, fluid, viscosity)
+        (snapshots.remove(0), fluid, viscosity)
     }
 
     /// Eqs. 6–9 summed over every other particle and every ghost, from the formulas as the
@@ -286,35 +286,40 @@ mod tests {
         let kernel = fluid.kernel;
         let h = kernel.h();
         let neighbours = |i: usize| {
-            let fluid = (0..s.pos.len()).filter(move |&j| j != i).map(|j| {
+            let fluid = (0..s.store.pos.len()).filter(move |&j| j != i).map(|j| {
                 (
-                    s.pos[j],
-                    s.vel[j],
-                    s.rho[j],
-                    s.mass[j],
-                    s.pressure[j],
-                    s.sound_speed[j],
+                    s.store.pos[j],
+                    s.store.vel[j],
+                    s.store.rho[j],
+                    s.store.mass[j],
+                    s.store.pressure[j],
+                    s.store.sound_speed[j],
                 )
             });
-            let ghosts = (0..s.ghost_pos.len()).map(|g| {
-                let (pos, vel, rho) = (s.ghost_pos[g], s.ghost_vel[g], s.ghost_rho[g]);
+            let ghosts = (0..s.ghosts.pos.len()).map(|g| {
+                let (pos, vel, rho) = (s.ghosts.pos[g], s.ghosts.vel[g], s.ghosts.rho[g]);
                 (
                     pos,
                     vel,
                     rho,
-                    s.ghost_mass[g],
-                    s.ghost_pressure[g],
-                    s.ghost_sound_speed[g],
+                    s.ghosts.mass[g],
+                    s.ghosts.pressure[g],
+                    s.ghosts.sound_speed[g],
                 )
             });
             fluid.chain(ghosts)
         };
-        (0..s.pos.len())
+        (0..s.store.pos.len())
             .map(|i| {
-                let (rho_i, p_i, c_i, u_i) = (s.rho[i], s.pressure[i], s.sound_speed[i], s.vel[i]);
+                let (rho_i, p_i, c_i, u_i) = (
+                    s.store.rho[i],
+                    s.store.pressure[i],
+                    s.store.sound_speed[i],
+                    s.store.vel[i],
+                );
                 let (mut acc, mut drho) = (Vec2::ZERO, 0.0);
                 for (pos, u_j, rho_j, m_j, p_j, c_j) in neighbours(i) {
-                    let r_ij = narrow2(s.pos[i] - pos);
+                    let r_ij = narrow2(s.store.pos[i] - pos);
                     let r = r_ij.length();
                     if r >= kernel.support() {
                         continue;
@@ -339,7 +344,7 @@ mod tests {
     #[test]
     fn the_rates_equal_eqs_6_to_9_summed_over_every_pair() {
         let (s, fluid, viscosity) = rates(true);
-        assert!(!s.ghost_pos.is_empty());
+        assert!(!s.ghosts.pos.is_empty());
         let exact = brute_force(&s, &fluid, &viscosity);
         let acc_scale = exact.iter().fold(0.0, |m: Real, e| m.max(e.0.length()));
         let drho_scale = exact.iter().fold(0.0, |m: Real, e| m.max(e.1.abs()));
@@ -347,7 +352,7 @@ mod tests {
             acc_scale > 1.0 && drho_scale > 1.0,
             "{acc_scale} {drho_scale}"
         );
-        for (i, ((acc, drho), rates)) in exact.iter().zip(&s.rates).enumerate() {
+        for (i, ((acc, drho), rates)) in exact.iter().zip(&s.store.rates).enumerate() {
             assert!(
                 (rates.acc - *acc).length() < 1e-9 * acc_scale,
                 "particle {i}: Du/Dt {} against {acc}",
@@ -365,9 +370,9 @@ mod tests {
     fn the_pair_forces_conserve_momentum_and_angular_momentum() {
         let (s, ..) = rates(false);
         let (mut momentum, mut angular, mut scale, mut angular_scale) = (Vec2::ZERO, 0.0, 0.0, 0.0);
-        for (i, rates) in s.rates.iter().enumerate() {
-            let force = rates.acc * s.mass[i];
-            let r = narrow2(s.pos[i]);
+        for (i, rates) in s.store.rates.iter().enumerate() {
+            let force = rates.acc * s.store.mass[i];
+            let r = narrow2(s.store.pos[i]);
             momentum += force;
             angular += r.perp_dot(force);
             scale += force.length();

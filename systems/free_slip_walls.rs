@@ -226,7 +226,7 @@ pub fn mirror_from(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::systems::test_cloud::{self, Snapshot, take_snapshot};
+    use crate::systems::test_cloud::{self, Snapshot, in_first_evaluation};
     use crate::tank::Mirror;
 
     const SPACING: f64 = 0.05;
@@ -237,28 +237,30 @@ mod tests {
         let scene = test_cloud::scene(&[&format!("scheme.wall_pressure={rule}")]);
         let mut sim = Simulation::from_scene(&scene);
         test_cloud::perturb(&mut sim, SPACING, 0.2, 0.3, 0.5);
-        let (snapshot, sim) = test_cloud::first_evaluation(sim, |sim| {
+        let (mut snapshots, sim) = test_cloud::first_step(sim, |sim| {
             sim.add_systems(
                 Evaluation,
-                take_snapshot.after(mirror_ghosts).in_set(EvalSet::Ghosts),
+                in_first_evaluation
+                    .after(mirror_ghosts)
+                    .in_set(EvalSet::Ghosts),
             );
         });
         let (fluid, tank) = (
             *sim.world.resource::<Fluid>(),
             *sim.world.resource::<Tank>(),
         );
-        (snapshot, fluid, tank)
+        (snapshots.remove(0), fluid, tank)
     }
 
     #[test]
     fn a_ghost_is_its_source_mirrored_with_the_pressure_of_its_rule() {
         for rule in ["BodyForce", "Mirror"] {
             let (s, fluid, _) = ghosts(rule);
-            assert!(s.ghost_pos.len() > 20, "{} ghosts", s.ghost_pos.len());
+            assert!(s.ghosts.pos.len() > 20, "{} ghosts", s.ghosts.pos.len());
             let mut raised = 0;
-            for g in 0..s.ghost_pos.len() {
-                let (k, m) = (s.ghost_source[g] as usize, s.ghost_mirror[g]);
-                let (p, v) = (s.pos[k], s.vel[k]);
+            for g in 0..s.ghosts.pos.len() {
+                let (k, m) = (s.ghosts.source[g] as usize, s.ghosts.mirror[g]);
+                let (p, v) = (s.store.pos[k], s.store.vel[k]);
                 // Across a wall at w, x ↦ 2w − x; free slip: the normal component of the
                 // velocity reverses, the tangential one stays.
                 let (x, vx) = m
@@ -268,26 +270,27 @@ mod tests {
                     .across_z
                     .map_or((p.y, v.y), |w| (2.0 * wide(w) - p.y, -v.y));
                 assert!(m.across_x.is_some() || m.across_z.is_some(), "ghost {g}");
-                assert_eq!(s.ghost_pos[g], Point::new(x, z), "ghost {g}");
-                assert_eq!(s.ghost_vel[g], Vec2::new(vx, vz), "ghost {g}");
+                assert_eq!(s.ghosts.pos[g], Point::new(x, z), "ghost {g}");
+                assert_eq!(s.ghosts.vel[g], Vec2::new(vx, vz), "ghost {g}");
                 let same = [
-                    (s.ghost_rho[g], s.rho[k]),
-                    (s.ghost_mass[g], s.mass[k]),
-                    (s.ghost_sound_speed[g], s.sound_speed[k]),
+                    (s.ghosts.rho[g], s.store.rho[k]),
+                    (s.ghosts.mass[g], s.store.mass[k]),
+                    (s.ghosts.sound_speed[g], s.store.sound_speed[k]),
                 ];
                 assert!(same.iter().all(|(a, b)| a == b), "ghost {g}: {same:?}");
                 // The tank is at rest: the body force is gravity alone.
-                let lift = s.rho[k] * -fluid.gravity * narrow2(s.ghost_pos[g] - s.pos[k]).y;
+                let lift =
+                    s.store.rho[k] * -fluid.gravity * narrow2(s.ghosts.pos[g] - s.store.pos[k]).y;
                 let expected = match rule {
-                    "BodyForce" => s.pressure[k] + lift.max(0.0),
-                    _ => s.pressure[k],
+                    "BodyForce" => s.store.pressure[k] + lift.max(0.0),
+                    _ => s.store.pressure[k],
                 };
-                let p = s.ghost_pressure[g];
+                let p = s.ghosts.pressure[g];
                 assert!(
                     (p - expected).abs() <= 1e-9 * expected.abs().max(1.0),
                     "{rule} ghost {g}: {p} against {expected}"
                 );
-                raised += usize::from(p > s.pressure[k]);
+                raised += usize::from(p > s.store.pressure[k]);
             }
             // Under the bottom the rule raises the pressure; mirroring never does.
             assert_eq!(raised > 0, rule == "BodyForce", "{rule}: {raised} raised");
@@ -301,24 +304,24 @@ mod tests {
         let walls_x = [None, Some(tank.left()), Some(tank.right())];
         let walls_z = [None, Some(0.0), Some(tank.height)];
         let mut needed = 0;
-        for k in 0..s.pos.len() {
+        for k in 0..s.store.pos.len() {
             for across_x in walls_x {
                 for across_z in walls_z {
                     let mirror = Mirror { across_x, across_z };
                     if mirror == Mirror::default() {
                         continue;
                     }
-                    let image = mirror.position(s.pos[k]);
-                    if !s.pos.iter().any(|p| (*p - image).length() < support) {
+                    let image = mirror.position(s.store.pos[k]);
+                    if !s.store.pos.iter().any(|p| (*p - image).length() < support) {
                         continue;
                     }
                     needed += 1;
-                    let found = (0..s.ghost_pos.len())
-                        .any(|g| s.ghost_source[g] as usize == k && s.ghost_mirror[g] == mirror);
+                    let found = (0..s.ghosts.pos.len())
+                        .any(|g| s.ghosts.source[g] as usize == k && s.ghosts.mirror[g] == mirror);
                     assert!(
                         found,
                         "particle {k} at {}: no ghost across {mirror:?}",
-                        s.pos[k]
+                        s.store.pos[k]
                     );
                 }
             }

@@ -189,78 +189,57 @@ pub fn classify_free_surface(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::systems::test_cloud;
-
-    /// What the detection left at the end of the first step.
-    #[derive(Resource, Default)]
-    struct Detected {
-        pos: Vec<Point>,
-        ghost_pos: Vec<Point>,
-        count: Vec<u32>,
-        phase: Vec<Phase>,
-        rho: Vec<Real>,
-    }
-
-    fn capture(store: Res<ParticleStore>, ghosts: Res<GhostParticles>, mut seen: ResMut<Detected>) {
-        if seen.pos.is_empty() {
-            *seen = Detected {
-                pos: store.pos.clone(),
-                ghost_pos: ghosts.pos.clone(),
-                count: store.neighbour_count.clone(),
-                phase: store.phase.clone(),
-                rho: store.rho.clone(),
-            };
-        }
-    }
+    use crate::systems::test_cloud::{self, Snapshot, in_first_step};
 
     /// The hydrostatic layer at Δx = 5 cm (depth 0.3 m, 6 rows), displaced by up to 0.1 Δx,
-    /// with the detection's surface `pressure` rule.
-    fn detect(pressure: &str) -> (Detected, Real) {
+    /// with the detection's surface `pressure` rule: what the detection left in the first
+    /// step, and the kernel's support.
+    fn detect(pressure: &str) -> (Snapshot, Real) {
         let rule =
             format!("scheme.free_surface=Some((neighbour_threshold: 31, pressure: {pressure}))");
         let scene = test_cloud::scene(&[&rule]);
         let mut sim = Simulation::from_scene(&scene);
         test_cloud::perturb(&mut sim, 0.05, 0.1, 0.0, 0.0);
-        sim.insert_resource(Detected::default());
-        sim.add_systems(
-            Step,
-            capture
-                .after(classify_free_surface)
-                .in_set(StepSet::FreeSurface),
-        );
-        sim.step().unwrap_or_else(|d| panic!("{d}"));
+        let (mut snapshots, sim) = test_cloud::first_step(sim, |sim| {
+            sim.add_systems(
+                Step,
+                in_first_step
+                    .after(classify_free_surface)
+                    .in_set(StepSet::FreeSurface),
+            );
+        });
         let support = sim.world.resource::<Fluid>().kernel.support();
-        (sim.world.remove_resource::<Detected>().unwrap(), support)
+        (snapshots.remove(0), support)
     }
 
     #[test]
     fn the_count_is_every_neighbour_inside_the_support_and_the_top_row_is_the_surface() {
         let (d, support) = detect("EquationOfState");
-        let support = wide(support);
-        for (i, p) in d.pos.iter().enumerate() {
-            let fluid = d
+        let (s, ghosts, support) = (&d.store, &d.ghosts.pos, wide(support));
+        for (i, p) in s.pos.iter().enumerate() {
+            let inside = |q: &Point| (*p - *q).length() < support;
+            let fluid = s
                 .pos
                 .iter()
                 .enumerate()
-                .filter(|&(j, q)| j != i && (*p - *q).length() < support);
-            let ghosts = d.ghost_pos.iter().filter(|q| (*p - **q).length() < support);
-            let exact = (fluid.count() + ghosts.count()) as u32;
-            assert_eq!(d.count[i], exact, "particle {i} at {p}");
+                .filter(|&(j, q)| j != i && inside(q));
+            let exact = (fluid.count() + ghosts.iter().filter(|q| inside(q)).count()) as u32;
+            assert_eq!(s.neighbour_count[i], exact, "particle {i} at {p}");
         }
         // Six rows of 5 cm under a surface at 0.3 m: the top row's supports are cut by
         // about half (count < 31), those a support below the surface are full.
         let (depth, spacing) = (0.3, 0.05);
         let mut flagged = 0;
-        for (i, p) in d.pos.iter().enumerate() {
+        for (i, p) in s.pos.iter().enumerate() {
             if p.y > depth - spacing {
                 assert_eq!(
-                    d.phase[i],
+                    s.phase[i],
                     Phase::FreeSurface,
                     "top-row particle {i} at {p}"
                 );
                 flagged += 1;
             } else if p.y < depth - support {
-                assert_eq!(d.phase[i], Phase::Interior, "deep particle {i} at {p}");
+                assert_eq!(s.phase[i], Phase::Interior, "deep particle {i} at {p}");
             }
         }
         assert!(flagged > 20, "{flagged} top-row particles");
@@ -270,11 +249,11 @@ mod tests {
     fn the_zero_pressure_rule_puts_the_surface_at_rest_density() {
         let (zero, _) = detect("Zero");
         let (eos, _) = detect("EquationOfState");
-        for i in 0..zero.pos.len() {
-            if zero.phase[i] == Phase::FreeSurface {
-                assert_eq!(zero.rho[i], 1000.0, "surface particle {i}");
+        for i in 0..zero.store.len() {
+            if zero.store.phase[i] == Phase::FreeSurface {
+                assert_eq!(zero.store.rho[i], 1000.0, "surface particle {i}");
                 assert_ne!(
-                    eos.rho[i], 1000.0,
+                    eos.store.rho[i], 1000.0,
                     "surface particle {i} under the EOS rule"
                 );
             }

@@ -3,72 +3,54 @@
 //! ghosts hold at one point of the first predictor evaluation, to check a system against
 //! its formula summed by brute force.
 
-use crate::particles::{GhostParticles, ParticleStore, Rates};
+use crate::particles::{GhostParticles, ParticleStore};
 use crate::prelude::*;
 use crate::scene::{self, Scene};
 
-/// A copy of the fields a pair system reads and writes, fluid and ghosts.
-#[derive(Resource, Default, Clone, Debug)]
+/// The store and the ghosts as a system left them.
+#[derive(Clone, Debug)]
 pub struct Snapshot {
-    /// Fluid positions.
-    pub pos: Vec<Point>,
-    /// Fluid velocities.
-    pub vel: Vec<Vec2>,
-    /// Fluid densities.
-    pub rho: Vec<Real>,
-    /// Fluid masses.
-    pub mass: Vec<Real>,
-    /// Fluid pressures.
-    pub pressure: Vec<Real>,
-    /// Fluid sound speeds.
-    pub sound_speed: Vec<Real>,
-    /// Fluid rates.
-    pub rates: Vec<Rates>,
-    /// Ghost positions.
-    pub ghost_pos: Vec<Point>,
-    /// Ghost velocities.
-    pub ghost_vel: Vec<Vec2>,
-    /// Ghost densities.
-    pub ghost_rho: Vec<Real>,
-    /// Ghost masses.
-    pub ghost_mass: Vec<Real>,
-    /// Ghost pressures.
-    pub ghost_pressure: Vec<Real>,
-    /// Ghost sound speeds.
-    pub ghost_sound_speed: Vec<Real>,
-    /// Each ghost's source slot.
-    pub ghost_source: Vec<u32>,
-    /// The wall(s) each ghost mirrors across.
-    pub ghost_mirror: Vec<crate::tank::Mirror>,
+    /// The fluid particles, by slot.
+    pub store: ParticleStore,
+    /// The wall ghosts.
+    pub ghosts: GhostParticles,
 }
 
-/// Takes the [`Snapshot`] in the first predictor evaluation (once).
-pub fn take_snapshot(
+/// The snapshots taken, in order.
+#[derive(Resource, Default)]
+pub struct Snapshots(pub Vec<Snapshot>);
+
+fn push(store: &ParticleStore, ghosts: &GhostParticles, snapshots: &mut Snapshots) {
+    snapshots.0.push(Snapshot {
+        store: store.clone(),
+        ghosts: ghosts.clone(),
+    });
+}
+
+/// Takes a snapshot in the first predictor evaluation (once), where it is scheduled in the
+/// [`Evaluation`] schedule.
+pub fn in_first_evaluation(
     store: Res<ParticleStore>,
     ghosts: Res<GhostParticles>,
     clock: Res<SimClock>,
-    mut snapshot: ResMut<Snapshot>,
+    mut snapshots: ResMut<Snapshots>,
 ) {
-    if clock.step != 0 || clock.stage != Stage::Predictor || !snapshot.pos.is_empty() {
-        return;
+    if clock.step == 0 && clock.stage == Stage::Predictor && snapshots.0.is_empty() {
+        push(&store, &ghosts, &mut snapshots);
     }
-    *snapshot = Snapshot {
-        pos: store.pos.clone(),
-        vel: store.vel.clone(),
-        rho: store.rho.clone(),
-        mass: store.mass.clone(),
-        pressure: store.pressure.clone(),
-        sound_speed: store.sound_speed.clone(),
-        rates: store.rates.clone(),
-        ghost_pos: ghosts.pos.clone(),
-        ghost_vel: ghosts.vel.clone(),
-        ghost_rho: ghosts.rho.clone(),
-        ghost_mass: ghosts.mass.clone(),
-        ghost_pressure: ghosts.pressure.clone(),
-        ghost_sound_speed: ghosts.sound_speed.clone(),
-        ghost_source: ghosts.source.clone(),
-        ghost_mirror: ghosts.mirror.clone(),
-    };
+}
+
+/// Takes a snapshot in the first step, each time it runs: where it is scheduled in the
+/// [`Step`] schedule, before `StepSet::WriteBack` (which advances the clock).
+pub fn in_first_step(
+    store: Res<ParticleStore>,
+    ghosts: Res<GhostParticles>,
+    clock: Res<SimClock>,
+    mut snapshots: ResMut<Snapshots>,
+) {
+    if clock.step == 0 {
+        push(&store, &ghosts, &mut snapshots);
+    }
 }
 
 /// The hydrostatic tank at Δx = 5 cm (about 100 particles) with `overrides`.
@@ -109,15 +91,16 @@ pub fn perturb(sim: &mut Simulation, spacing: f64, shift: f64, speed: f64, densi
     }
 }
 
-/// Runs `sim` one step with [`take_snapshot`] placed by `place` and returns the snapshot.
-pub fn first_evaluation(
+/// Runs `sim` one step with the snapshot systems placed by `place`, and returns the
+/// snapshots they took and the simulation.
+pub fn first_step(
     mut sim: Simulation,
     place: impl FnOnce(&mut Simulation),
-) -> (Snapshot, Simulation) {
-    sim.insert_resource(Snapshot::default());
+) -> (Vec<Snapshot>, Simulation) {
+    sim.insert_resource(Snapshots::default());
     place(&mut sim);
     sim.step().unwrap_or_else(|d| panic!("{d}"));
-    let snapshot = sim.world.remove_resource::<Snapshot>().unwrap();
-    assert!(!snapshot.pos.is_empty(), "no snapshot taken");
-    (snapshot, sim)
+    let snapshots = sim.world.remove_resource::<Snapshots>().unwrap().0;
+    assert!(!snapshots.is_empty(), "no snapshot taken");
+    (snapshots, sim)
 }

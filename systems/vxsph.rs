@@ -117,38 +117,7 @@ pub fn vxsph(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::systems::test_cloud;
-
-    /// The state VXSPH reads and the velocities it leaves, in the first step.
-    #[derive(Resource, Default)]
-    struct Seen {
-        pos: Vec<Point>,
-        vel: Vec<Vec2>,
-        rho: Vec<Real>,
-        mass: Vec<Real>,
-        phase: Vec<Phase>,
-        ghosts: Vec<(Point, Vec2, Real, Real)>,
-        smoothed: Vec<Vec2>,
-    }
-
-    fn before(store: Res<ParticleStore>, ghosts: Res<GhostParticles>, mut seen: ResMut<Seen>) {
-        if seen.pos.is_empty() {
-            seen.pos.clone_from(&store.pos);
-            seen.vel.clone_from(&store.vel);
-            seen.rho.clone_from(&store.rho);
-            seen.mass.clone_from(&store.mass);
-            seen.phase.clone_from(&store.phase);
-            seen.ghosts = (0..ghosts.len())
-                .map(|g| (ghosts.pos[g], ghosts.vel[g], ghosts.rho[g], ghosts.mass[g]))
-                .collect();
-        }
-    }
-
-    fn after(store: Res<ParticleStore>, mut seen: ResMut<Seen>) {
-        if seen.smoothed.is_empty() {
-            seen.smoothed.clone_from(&store.vel);
-        }
-    }
+    use crate::systems::test_cloud::{self, in_first_step};
 
     #[test]
     fn the_surface_layer_gets_the_xsph_mean_and_the_interior_keeps_its_velocity() {
@@ -156,28 +125,31 @@ mod tests {
         let scene = test_cloud::scene(&[&format!("scheme.vxsph=Some((epsilon: {epsilon}))")]);
         let mut sim = Simulation::from_scene(&scene);
         test_cloud::perturb(&mut sim, 0.05, 0.2, 0.3, 0.5);
-        sim.insert_resource(Seen::default());
-        sim.add_systems(
-            Step,
-            (before.before(vxsph), after.after(vxsph)).in_set(StepSet::VelocitySmoothing),
-        );
-        sim.step().unwrap_or_else(|d| panic!("{d}"));
+        let (snapshots, sim) = test_cloud::first_step(sim, |sim| {
+            sim.add_systems(
+                Step,
+                (in_first_step.before(vxsph), in_first_step.after(vxsph))
+                    .in_set(StepSet::VelocitySmoothing),
+            );
+        });
         let kernel = sim.world.resource::<crate::fluid::Fluid>().kernel;
-        let s = sim.world.remove_resource::<Seen>().unwrap();
+        let (s, smoothed) = (&snapshots[0].store, &snapshots[1].store.vel);
+        let ghosts = &snapshots[0].ghosts;
         let support = wide(kernel.support());
         let mut surface = 0;
-        for i in 0..s.pos.len() {
+        for (i, &after) in smoothed.iter().enumerate() {
             if s.phase[i] != Phase::FreeSurface {
-                assert_eq!(s.smoothed[i], s.vel[i], "interior particle {i}");
+                assert_eq!(after, s.vel[i], "interior particle {i}");
                 continue;
             }
             surface += 1;
-            let neighbours = (0..s.pos.len())
+            let fluid = (0..s.pos.len())
                 .filter(|&j| j != i)
-                .map(|j| (s.pos[j], s.vel[j], s.rho[j], s.mass[j]))
-                .chain(s.ghosts.iter().copied());
+                .map(|j| (s.pos[j], s.vel[j], s.rho[j], s.mass[j]));
+            let ghosts = (0..ghosts.len())
+                .map(|g| (ghosts.pos[g], ghosts.vel[g], ghosts.rho[g], ghosts.mass[g]));
             let mut mean = Vec2::ZERO;
-            for (p, v, rho, m) in neighbours {
+            for (p, v, rho, m) in fluid.chain(ghosts) {
                 let r = (s.pos[i] - p).length();
                 if r < support {
                     let w = kernel.value(r as Real);
@@ -186,11 +158,10 @@ mod tests {
             }
             let exact = s.vel[i] + mean * epsilon;
             assert!(
-                (s.smoothed[i] - exact).length() < 1e-12 * exact.length().max(1.0),
-                "particle {i}: {} against {exact}",
-                s.smoothed[i]
+                (after - exact).length() < 1e-12 * exact.length().max(1.0),
+                "particle {i}: {after} against {exact}"
             );
-            assert_ne!(s.smoothed[i], s.vel[i], "particle {i} not smoothed");
+            assert_ne!(after, s.vel[i], "particle {i} not smoothed");
         }
         assert!(surface > 20, "{surface} surface particles");
     }

@@ -33,32 +33,48 @@ fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
     }
 }
 
-#[test]
-fn engine_modules_do_not_name_the_stock_systems() {
+/// Every Rust file under `src/`: its path relative to `src/` (with `/`) and its text.
+fn source_files() -> Vec<(String, String)> {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let mut files = Vec::new();
     rust_files(&src, &mut files);
     assert!(files.len() > 20, "{} files under src/", files.len());
+    files
+        .into_iter()
+        .map(|file| {
+            let relative = file
+                .strip_prefix(&src)
+                .unwrap()
+                .to_string_lossy()
+                .replace('\\', "/");
+            (relative, std::fs::read_to_string(&file).unwrap())
+        })
+        .collect()
+}
+
+/// The lines of the files `select` picks for which `offends` holds, as `src/file:line: text`.
+fn offending_lines(select: impl Fn(&str) -> bool, offends: impl Fn(&str) -> bool) -> Vec<String> {
     let mut offenders = Vec::new();
-    for file in files {
-        let relative = file
-            .strip_prefix(&src)
-            .unwrap()
-            .to_string_lossy()
-            .replace('\\', "/");
-        if MAY_NAME_THE_SYSTEMS
-            .iter()
-            .any(|allowed| relative.starts_with(allowed))
-        {
-            continue;
-        }
-        let text = std::fs::read_to_string(&file).unwrap();
+    for (relative, text) in source_files().iter().filter(|(r, _)| select(r)) {
         for (n, line) in text.lines().enumerate() {
-            if line.contains("systems::") || line.contains("crate::systems") {
+            if offends(line) {
                 offenders.push(format!("src/{relative}:{}: {}", n + 1, line.trim()));
             }
         }
     }
+    offenders
+}
+
+#[test]
+fn engine_modules_do_not_name_the_stock_systems() {
+    let offenders = offending_lines(
+        |file| {
+            !MAY_NAME_THE_SYSTEMS
+                .iter()
+                .any(|allowed| file.starts_with(allowed))
+        },
+        |line| line.contains("systems::") || line.contains("crate::systems"),
+    );
     assert!(offenders.is_empty(), "{}", offenders.join("\n"));
 }
 
@@ -110,31 +126,12 @@ fn names_module(line: &str, module: &str) -> bool {
 
 #[test]
 fn the_engine_does_not_name_its_front_ends() {
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-    let mut files = Vec::new();
-    rust_files(&src, &mut files);
-    let mut offenders = Vec::new();
-    let mut engine_files = 0;
-    for file in files {
-        let relative = file
-            .strip_prefix(&src)
-            .unwrap()
-            .to_string_lossy()
-            .replace('\\', "/");
-        if !ENGINE.iter().any(|engine| relative.starts_with(engine)) {
-            continue;
-        }
-        engine_files += 1;
-        let text = std::fs::read_to_string(&file).unwrap();
-        for (n, line) in text.lines().enumerate() {
-            for module in FRONT_ENDS {
-                if names_module(line, module) {
-                    offenders.push(format!("src/{relative}:{}: {}", n + 1, line.trim()));
-                }
-            }
-        }
-    }
+    let is_engine = |file: &str| ENGINE.iter().any(|engine| file.starts_with(engine));
+    let engine_files = source_files().iter().filter(|(r, _)| is_engine(r)).count();
     assert!(engine_files > 20, "{engine_files} engine files");
+    let offenders = offending_lines(is_engine, |line| {
+        FRONT_ENDS.iter().any(|module| names_module(line, module))
+    });
     assert!(offenders.is_empty(), "{}", offenders.join("\n"));
 }
 

@@ -10,7 +10,7 @@ use bevy_ecs::prelude::*;
 /// Each ghost carries the state of its source particle (`source` is a store slot), with the
 /// position and velocity mirrored. Capacity grows to the largest ghost count seen and is
 /// then reused, so the steady step loop does not allocate.
-#[derive(Resource, Default, Debug)]
+#[derive(Resource, Default, Debug, Clone)]
 pub struct GhostParticles {
     /// Store slot of the source particle.
     pub source: Vec<u32>,

@@ -6,7 +6,7 @@ use bevy_ecs::prelude::*;
 
 /// Dense, cell-sorted particle arrays. Slot `k` holds the particle with id `id[k]`;
 /// `slot_of_id[id]` is the inverse. Arrays are sized once at spawn and never reallocated.
-#[derive(Resource, Default, Debug)]
+#[derive(Resource, Default, Debug, Clone)]
 pub struct ParticleStore {
     /// Particle id of each slot.
     pub id: Vec<u32>,
