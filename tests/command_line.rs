@@ -493,8 +493,12 @@ fn bench_profile_times_the_sets_of_the_step() {
         .map(|t| t.as_f64().unwrap())
         .sum();
     let wall_per_step = v["wall_s"].as_f64().unwrap() * 1e6 / f64::from(steps);
+    // The sets' times lie inside the step's, so they cannot add up to more. How much of
+    // the wall time they cover depends on the machine's load (0.42 measured with two other
+    // runs on the same two cores: the bench descheduled between two stamps); a profile
+    // that timed nothing would give 0.
     assert!(
-        step > 0.5 * wall_per_step && step < 1.01 * wall_per_step,
+        step > 0.1 * wall_per_step && step < 1.01 * wall_per_step,
         "{v}"
     );
     for (schedule, set) in [
