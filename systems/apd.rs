@@ -382,7 +382,7 @@ mod tests {
             MAX_SHIFT / SPACING
         )]);
         let mut sim = Simulation::from_scene(&scene);
-        test_cloud::perturb(&mut sim, SPACING, 0.2, 0.3, 0.0);
+        test_cloud::perturb(&mut sim, 0.2, 0.3, 0.0);
         let (snapshots, sim) = test_cloud::first_step(sim, |sim| {
             sim.add_systems(
                 Step,

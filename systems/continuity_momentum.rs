@@ -255,8 +255,6 @@ mod tests {
     use crate::systems::FreeSlipWallsPlugin;
     use crate::systems::test_cloud::{self, Snapshot, in_first_evaluation};
 
-    const SPACING: f64 = 0.05;
-
     /// The rates right after this pass, on a displaced, moving, uneven cloud with a strong
     /// Π (α = 0.5, so that its share is well above round-off), with or without the walls.
     fn rates(walls: bool) -> (Snapshot, Fluid, Viscosity) {
@@ -266,7 +264,7 @@ mod tests {
                 set.disable::<FreeSlipWallsPlugin>();
             }
         });
-        test_cloud::perturb(&mut sim, SPACING, 0.2, 0.3, 0.5);
+        test_cloud::perturb(&mut sim, 0.2, 0.3, 0.5);
         let (mut snapshots, sim) = test_cloud::first_step(sim, |sim| {
             sim.add_systems(
                 Evaluation,

@@ -244,6 +244,8 @@ pub fn diffuse_density_renormalised(
     let DiffusionPass { grid, ghosts, .. } = &pass;
     let (kernel, scale, eta2, field) = pass.constants();
     let taper = pass.diffusion.near_surface == NearSurface::Taper;
+    // The kernel values feed only the taper's completeness.
+    let value = move |r: Real| if taper { kernel.value(r) } else { 0.0 };
     let n = store.len();
     let (sums, gradients, weights) = scratch.parts::<(GradientSum, Vec2, Real)>((n, n, n));
     sums.fill(GradientSum::default());
@@ -260,7 +262,7 @@ pub fn diffuse_density_renormalised(
         &ghosts.pos,
         sums,
         move |s_i: &mut GradientSum, s_j: &mut GradientSum, i, j, r_ij, r| {
-            let (grad, w) = (kernel.gradient(r_ij, r), kernel.value(r));
+            let (grad, w) = (kernel.gradient(r_ij, r), value(r));
             let rho_ji = rho[j] - rho[i];
             // For j: rᵢ − rⱼ = r_ij and ∇ⱼWⱼᵢ = −∇ᵢWᵢⱼ.
             s_i.add(-r_ij, grad, w, mass[j] / rho[j], rho_ji);
@@ -268,7 +270,7 @@ pub fn diffuse_density_renormalised(
         },
         move |s_i: &mut GradientSum, i, g, r_ig, r| {
             let rho_g = ghost_rho(g);
-            let (grad, w) = (kernel.gradient(r_ig, r), kernel.value(r));
+            let (grad, w) = (kernel.gradient(r_ig, r), value(r));
             s_i.add(
                 -r_ig,
                 grad,

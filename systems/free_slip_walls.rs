@@ -229,14 +229,12 @@ mod tests {
     use crate::systems::test_cloud::{self, Snapshot, in_first_evaluation};
     use crate::tank::Mirror;
 
-    const SPACING: f64 = 0.05;
-
     /// The ghosts as the first evaluation mirrors them, on a displaced, moving, uneven
     /// cloud in a tank at rest, under `rule`.
     fn ghosts(rule: &str) -> (Snapshot, Fluid, Tank) {
         let scene = test_cloud::scene(&[&format!("scheme.wall_pressure={rule}")]);
         let mut sim = Simulation::from_scene(&scene);
-        test_cloud::perturb(&mut sim, SPACING, 0.2, 0.3, 0.5);
+        test_cloud::perturb(&mut sim, 0.2, 0.3, 0.5);
         let (mut snapshots, sim) = test_cloud::first_step(sim, |sim| {
             sim.add_systems(
                 Evaluation,

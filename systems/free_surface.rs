@@ -199,7 +199,7 @@ mod tests {
             format!("scheme.free_surface=Some((neighbour_threshold: 31, pressure: {pressure}))");
         let scene = test_cloud::scene(&[&rule]);
         let mut sim = Simulation::from_scene(&scene);
-        test_cloud::perturb(&mut sim, 0.05, 0.1, 0.0, 0.0);
+        test_cloud::perturb(&mut sim, 0.1, 0.0, 0.0);
         let (mut snapshots, sim) = test_cloud::first_step(sim, |sim| {
             sim.add_systems(
                 Step,

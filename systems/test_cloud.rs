@@ -1,7 +1,7 @@
 //! Small particle clouds for the systems' unit tests: a coarse tank of fluid, its particles
 //! displaced and set moving by a fixed pseudo-random field, and what the store and the
-//! ghosts hold at one point of the first predictor evaluation, to check a system against
-//! its formula summed by brute force.
+//! ghosts hold where a test places a snapshot (in the first predictor evaluation or the
+//! first step), to check a system against its formula summed by brute force.
 
 use crate::particles::{GhostParticles, ParticleStore};
 use crate::prelude::*;
@@ -79,8 +79,9 @@ pub fn noise(k: usize, d: u64) -> f64 {
 /// Initialises `sim`, then displaces every particle by up to `shift` spacings and gives it
 /// a velocity of up to `speed` in each component, and densities up to `density` from the
 /// lattice's, all from [`noise`].
-pub fn perturb(sim: &mut Simulation, spacing: f64, shift: f64, speed: f64, density: f64) {
+pub fn perturb(sim: &mut Simulation, shift: f64, speed: f64, density: f64) {
     sim.initialise().unwrap_or_else(|d| panic!("{d}"));
+    let spacing = sim.world.resource::<scene::SceneResource>().0.fluid.spacing;
     let mut q = sim
         .world
         .query::<(&mut Position, &mut Velocity, &mut Density)>();

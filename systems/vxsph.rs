@@ -124,7 +124,7 @@ mod tests {
         let epsilon = 0.5;
         let scene = test_cloud::scene(&[&format!("scheme.vxsph=Some((epsilon: {epsilon}))")]);
         let mut sim = Simulation::from_scene(&scene);
-        test_cloud::perturb(&mut sim, 0.05, 0.2, 0.3, 0.5);
+        test_cloud::perturb(&mut sim, 0.2, 0.3, 0.5);
         let (snapshots, sim) = test_cloud::first_step(sim, |sim| {
             sim.add_systems(
                 Step,

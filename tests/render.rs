@@ -46,22 +46,17 @@ fn frames_decode_have_their_size_and_differ_between_instants() {
     let file = run_file(&dir);
     let frames = dir.join("frames");
     let movie = dir.join("movie.gif");
-    let out = slosh()
-        .arg("render")
-        .arg(&file)
-        .args([
-            "--at", "0.1", "--at", "0.45", "--width", "640", "--field", "velocity",
-        ])
-        .arg("--out")
-        .arg(&frames)
-        .arg("--movie")
-        .arg(&movie)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = common::succeed(
+        slosh()
+            .arg("render")
+            .arg(&file)
+            .args([
+                "--at", "0.1", "--at", "0.45", "--width", "640", "--field", "velocity",
+            ])
+            .arg("--out")
+            .arg(&frames)
+            .arg("--movie")
+            .arg(&movie),
     );
     let written: Vec<&str> = std::str::from_utf8(&out.stdout).unwrap().lines().collect();
     assert_eq!(written.len(), 3, "{written:?}");

@@ -143,30 +143,20 @@ fn a_sweep_through_a_local_slurm_cluster_gives_the_local_table() {
     let (slurm, local) = (dir.join("slurm"), dir.join("local"));
 
     // --dry-run writes the job script and submits nothing.
-    let dry = sweep_command(&slurm)
-        .args(["--slurm", "--dry-run", "--time", "00:10:00"])
-        .env("SLURM_CONF", &conf)
-        .output()
-        .unwrap();
-    assert!(
-        dry.status.success(),
-        "{}",
-        String::from_utf8_lossy(&dry.stderr)
+    common::succeed(
+        sweep_command(&slurm)
+            .args(["--slurm", "--dry-run", "--time", "00:10:00"])
+            .env("SLURM_CONF", &conf),
     );
     let script = std::fs::read_to_string(slurm.join("sweep.sbatch")).unwrap();
     assert!(script.contains("#SBATCH --array=0,1,2"), "{script}");
     assert!(script.contains("#SBATCH --time=00:10:00"));
     assert!(!slurm.join("runs/case_000.mcap").exists());
 
-    let submitted = sweep_command(&slurm)
-        .arg("--slurm")
-        .env("SLURM_CONF", &conf)
-        .output()
-        .unwrap();
-    assert!(
-        submitted.status.success(),
-        "{}",
-        String::from_utf8_lossy(&submitted.stderr)
+    let submitted = common::succeed(
+        sweep_command(&slurm)
+            .arg("--slurm")
+            .env("SLURM_CONF", &conf),
     );
     assert!(String::from_utf8_lossy(&submitted.stdout).contains("Submitted batch job"));
     let started = Instant::now();

@@ -36,12 +36,7 @@ pub fn measure(path: &Path, omega: Option<f64>) -> Result<Vec<(String, f64)>, St
     let start = end - window;
     let mut out = Vec::new();
     for (topic, (t, x)) in &series {
-        let inside: (Vec<f64>, Vec<f64>) = t
-            .iter()
-            .zip(x)
-            .filter(|(ti, _)| **ti >= start - 1e-12)
-            .map(|(a, b)| (*a, *b))
-            .unzip();
+        let inside = since(t, x, start - 1e-12);
         let half_range = |v: &[f64]| {
             let (lo, hi) = v
                 .iter()
@@ -59,12 +54,7 @@ pub fn measure(path: &Path, omega: Option<f64>) -> Result<Vec<(String, f64)>, St
                 crossing_frequency(&inside.0, &inside.1).unwrap_or(f64::NAN),
             ));
             if let Some(w) = omega.filter(|w| *w > 0.0) {
-                let half: (Vec<f64>, Vec<f64>) = t
-                    .iter()
-                    .zip(x)
-                    .filter(|(ti, _)| **ti >= 0.5 * end)
-                    .map(|(a, b)| (*a, *b))
-                    .unzip();
+                let half = since(t, x, 0.5 * end);
                 out.push((
                     format!("{probe}.forced_amplitude"),
                     harmonic_amplitude(&half.0, &half.1, w),
@@ -75,6 +65,15 @@ pub fn measure(path: &Path, omega: Option<f64>) -> Result<Vec<(String, f64)>, St
         }
     }
     Ok(out)
+}
+
+/// The samples from time `from` on.
+fn since(t: &[f64], x: &[f64], from: f64) -> TimeSeries {
+    t.iter()
+        .zip(x)
+        .filter(|(ti, _)| **ti >= from)
+        .map(|(a, b)| (*a, *b))
+        .unzip()
 }
 
 /// |(a, b)| of the least-squares fit a sin ωt + b cos ωt + c to the samples (NaN with

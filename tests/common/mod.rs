@@ -56,6 +56,17 @@ pub fn slosh(args: &[&str]) -> (i32, String, String) {
     )
 }
 
+/// Runs `command` and returns its output, failing the test with its stderr unless it exits 0.
+pub fn succeed(command: &mut std::process::Command) -> std::process::Output {
+    let out = command.output().expect("run the command");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 /// A fresh temporary directory under target/.
 pub fn temp_dir(name: &str) -> PathBuf {
     let dir = root().join("target").join("test-output").join(name);
