@@ -12,6 +12,7 @@
 
 use criterion::measurement::WallTime;
 use criterion::{BenchmarkGroup, Criterion, criterion_group, criterion_main};
+use slosh_ecs::particles::sync;
 use slosh_ecs::prelude::*;
 use slosh_ecs::systems::{
     apd, body_force, continuity_momentum, equation_of_state, free_slip_walls, free_surface,
@@ -51,20 +52,22 @@ fn parts(c: &mut Criterion) {
     let mut g = c.benchmark_group("case1");
     g.sample_size(30);
     let nothing: fn(&mut World) = |_| {};
-    bench_system(
-        &mut g,
-        w,
-        "neighbour grid: gather (lists kept)",
-        neighbour_grid::sort_into_cells,
-        nothing,
-    );
-    bench_system(
-        &mut g,
-        w,
-        "neighbour grid: gather + sort (rebuild)",
-        neighbour_grid::sort_into_cells,
-        |w| w.resource_mut::<NeighbourGrid>().request_rebuild(),
-    );
+    // The engine's gather and the grid's sort run together, as in the step.
+    let gather = w.register_system(sync::gather);
+    let sort = w.register_system(neighbour_grid::sort_into_cells);
+    let rebuild: fn(&mut World) = |w| w.resource_mut::<NeighbourGrid>().request_rebuild();
+    for (name, before) in [
+        ("neighbour grid: gather (lists kept)", nothing),
+        ("neighbour grid: gather + sort (rebuild)", rebuild),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                before(w);
+                w.run_system(gather).unwrap();
+                w.run_system(sort).unwrap()
+            })
+        });
+    }
     // The grid is now marked rebuilt: the ghost and list systems below do their work.
     bench_system(
         &mut g,

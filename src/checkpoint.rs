@@ -96,10 +96,10 @@ impl Checkpoint {
         let store = sim.world.resource::<ParticleStore>();
         let nb = sim.world.resource::<NeighbourGrid>();
         let mut grid = Vec::new();
-        if nb.binned_pos.len() == n && nb.gathered_pos.len() == n {
+        if nb.binned_pos.len() == n {
             grid.resize(n, (Point::ZERO, Point::ZERO));
             for (k, &id) in store.id.iter().enumerate() {
-                grid[id as usize] = (nb.binned_pos[k], nb.gathered_pos[k]);
+                grid[id as usize] = (nb.binned_pos[k], store.start_pos[k]);
             }
         }
         Self {
@@ -175,10 +175,10 @@ impl Checkpoint {
         nb.request_rebuild();
         sim.world.run_schedule(NeighbourSearch);
         set_positions(sim, &|id| self.particles[id].pos);
-        let slots = sim.world.resource::<ParticleStore>().slot_of_id.clone();
-        let mut nb = sim.world.resource_mut::<NeighbourGrid>();
-        for (id, &(_, gathered)) in self.grid.iter().enumerate() {
-            nb.gathered_pos[slots[id] as usize] = gathered;
+        let mut store = sim.world.resource_mut::<ParticleStore>();
+        let store = &mut *store;
+        for (id, &(_, start)) in self.grid.iter().enumerate() {
+            store.start_pos[store.slot_of_id[id] as usize] = start;
         }
     }
 

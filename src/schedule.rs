@@ -130,7 +130,9 @@ pub enum EvalSet {
 /// The ordered sets of the [`NeighbourSearch`] schedule.
 #[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum SearchSet {
-    /// Gather into the cell-sorted store; re-sort by cell when the lists would not do.
+    /// The engine's gather of the components into the store.
+    Gather,
+    /// Re-sort of the store by cell when the lists would not do.
     Sort,
     /// Ghost particles of a re-sorted grid.
     Ghosts,
@@ -186,7 +188,12 @@ impl EvalSet {
 
 impl SearchSet {
     /// Every set, in the order the [`NeighbourSearch`] schedule runs them.
-    pub const ORDER: [SearchSet; 3] = [SearchSet::Sort, SearchSet::Ghosts, SearchSet::Lists];
+    pub const ORDER: [SearchSet; 4] = [
+        SearchSet::Gather,
+        SearchSet::Sort,
+        SearchSet::Ghosts,
+        SearchSet::Lists,
+    ];
 }
 
 /// A schedule labelled `label` whose sets run in the order of `sets`, one after the other.

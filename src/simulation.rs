@@ -8,14 +8,14 @@ use crate::fluid::Fluid;
 use crate::math::Real;
 use crate::neighbours::NeighbourGrid;
 use crate::particles::{
-    FluidLattice, GhostParticles, ParticleShifts, ParticleStore, SlotScratch, clear_shifts,
-    spawn_fluid, sync,
+    FluidLattice, GhostParticles, LatticeSpacing, ParticleShifts, ParticleStore, SlotScratch,
+    clear_shifts, spawn_fluid, sync,
 };
 use crate::probe_topics::ProbeTopics;
 use crate::scene::Scene;
 use crate::schedule::{
-    Evaluation, NeighbourSearch, Step, StepSet, evaluation_schedule, neighbour_search_schedule,
-    step_schedule, stepping,
+    Evaluation, NeighbourSearch, SearchSet, Step, StepSet, evaluation_schedule,
+    neighbour_search_schedule, step_schedule, stepping,
 };
 use crate::tank::{Tank, TankKinematics, WallContacts};
 use bevy_ecs::prelude::*;
@@ -136,6 +136,7 @@ impl Simulation {
         world.insert_resource(ParticleShifts::default());
         world.insert_resource(SlotScratch::default());
         world.insert_resource(ProbeTopics::default());
+        world.insert_resource(LatticeSpacing(lattice.spacing));
         // Resources are entities in bevy_ecs, each in a sparse set indexed by entity: one
         // spawned after the particles would cost 4 bytes per particle. Indices taken here
         // and freed to the allocator's shared list once the particles exist (more than its
@@ -160,7 +161,7 @@ impl Simulation {
         sim.add_systems(
             Step,
             (
-                (clear_shifts, run_neighbour_search)
+                (clear_shifts, run_neighbour_search, sync::keep_step_start)
                     .chain()
                     .in_set(StepSet::NeighbourGrid),
                 run_evaluation::<true>.in_set(StepSet::PredictorEvaluation),
@@ -171,6 +172,7 @@ impl Simulation {
                 diagnostics::check_state.in_set(StepSet::Diagnostics),
             ),
         );
+        sim.add_systems(NeighbourSearch, sync::gather.in_set(SearchSet::Gather));
         sim
     }
 

@@ -7,7 +7,6 @@
 //! So uⁿ⁺¹ = uⁿ + Δt Fⁿ⁺¹ᐟ², ρⁿ⁺¹ = ρⁿ + Δt Dρⁿ⁺¹ᐟ², rⁿ⁺¹ = rⁿ + Δt uⁿ⁺¹ᐟ²: second order.
 
 use crate::clock::SimClock;
-use crate::neighbours::NeighbourGrid;
 use crate::particles::ParticleStore;
 use crate::prelude::*;
 use rayon::prelude::*;
@@ -28,10 +27,9 @@ impl Plugin for PredictorCorrectorPlugin {
     }
 }
 
-/// The velocity and density at the start of the step, kept for the corrector. The positions
-/// at the start of the step are the neighbour grid's gather of them
-/// ([`NeighbourGrid::gathered_pos`], by slot), which this step's `StepSet::NeighbourGrid`
-/// took before any system of the step moved a particle: not copied a second time.
+/// The velocity and density at the start of the step, kept for the corrector (the positions
+/// are the engine's [`ParticleStore::start_pos`], kept before any system of the step moved a
+/// particle: not copied a second time).
 #[derive(Resource, Default, Debug)]
 pub struct StepStart {
     vel: Vec<Vec2>,
@@ -78,16 +76,11 @@ pub fn predict(
 }
 
 /// The corrector and the final extrapolation to tⁿ⁺¹.
-pub fn correct(
-    mut store: ResMut<ParticleStore>,
-    start: Res<StepStart>,
-    grid: Res<NeighbourGrid>,
-    clock: Res<SimClock>,
-) {
+pub fn correct(mut store: ResMut<ParticleStore>, start: Res<StepStart>, clock: Res<SimClock>) {
     let dt = clock.dt as Real;
-    let pos0 = &grid.gathered_pos;
     let ParticleStore {
         pos,
+        start_pos: pos0,
         vel,
         rho,
         rates,

@@ -75,3 +75,32 @@ fn replacing_a_plugin_the_scene_does_not_switch_on_is_refused() {
         set.replace::<VxsphPlugin>(MirrorWalls);
     });
 }
+
+#[test]
+fn the_core_alone_runs_steps_and_moves_nothing() {
+    // No plugin: no integrator, no equation of state, no grid re-sort. The engine still
+    // gathers, steps its clock and writes back; the fluid stays as spawned, at ρ₀ with its
+    // hydrostatic pressure.
+    let scene = scene();
+    let mut sim = Simulation::core(&scene);
+    assert!(sim.plugins().is_empty());
+    let state = |sim: &mut Simulation| {
+        let mut q = sim
+            .world
+            .query::<(&ParticleId, &Position, &Velocity, &Density, &Pressure)>();
+        let mut rows: Vec<_> = q
+            .iter(&sim.world)
+            .map(|(id, x, u, rho, p)| (id.0, x.0, u.0, rho.0, p.0))
+            .collect();
+        rows.sort_by_key(|row| row.0);
+        rows
+    };
+    let spawned = state(&mut sim);
+    sim.run_steps(5).unwrap();
+    assert_eq!(state(&mut sim), spawned);
+    assert_eq!(sim.clock().step, 5);
+    let store = sim.world.resource::<slosh_ecs::particles::ParticleStore>();
+    assert!(store.rho.iter().all(|&rho| rho == 1000.0));
+    assert!(store.pressure.iter().any(|&p| p > 1000.0));
+    assert_eq!(store.start_pos, store.pos);
+}

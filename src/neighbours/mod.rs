@@ -85,9 +85,6 @@ pub struct NeighbourGrid {
     pub ghost_start: Vec<u32>,
     /// Positions of the fluid particles when the grid was built (for the skin check).
     pub binned_pos: Vec<Point>,
-    /// Positions at the last gather, by slot (the start of the running or the last step):
-    /// the reference for the largest one-step move, and the corrector's rⁿ.
-    pub gathered_pos: Vec<Point>,
     /// Whether this step's gather rebuilt the grid (re-sorted the particles); the ghost set
     /// and the neighbour lists are rebuilt with it, and kept otherwise.
     pub rebuilt: bool,
@@ -126,7 +123,6 @@ impl NeighbourGrid {
             fluid_start: Vec::new(),
             ghost_start: Vec::new(),
             binned_pos: Vec::new(),
-            gathered_pos: Vec::new(),
             rebuilt: false,
             rebuilds: 0,
             jump_margin: skin / 8.0,

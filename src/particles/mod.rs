@@ -23,5 +23,5 @@ pub use components::{Density, Mass, ParticleId, Phase, Position, Pressure, Veloc
 pub use ghosts::GhostParticles;
 pub use scratch::{ScratchParts, SlotScratch};
 pub use shifts::{ParticleShifts, clear_shifts};
-pub use spawn::{FluidLattice, spawn_fluid};
+pub use spawn::{FluidLattice, LatticeSpacing, spawn_fluid};
 pub use store::{FieldView, PairResults, ParticleStore, Rates};

@@ -1,20 +1,20 @@
-//! The initial particle lattice: fluid at rest with hydrostatic pressure.
+//! The initial particle lattice: fluid at rest with hydrostatic pressure, at the rest
+//! density (the equation-of-state plugin gives it the density of its pressure).
 
 use super::{Density, Mass, ParticleId, Phase, Position, Pressure, Velocity};
-use crate::fluid::Fluid;
 use crate::math::{Point, Real, Vec2};
 use crate::neighbours::NeighbourGrid;
 use crate::scene::{FluidBody, Scene};
 use bevy_ecs::prelude::*;
 
-/// Initial particles: positions, densities and masses.
+/// Initial particles: positions, pressures and masses.
 #[derive(Clone, Debug, Default)]
 pub struct FluidLattice {
     /// Particle centres.
     pub pos: Vec<Point>,
-    /// Hydrostatic densities from the Tait equation inverted.
-    pub rho: Vec<Real>,
-    /// Masses ρᵢ · Δx · Δz, so Σ mᵢ/ρᵢ is the fluid area exactly.
+    /// The rest density ρ₀, every particle's.
+    pub density: Real,
+    /// Masses ρ₀ · Δx · Δz, so Σ mᵢ/ρ₀ is the fluid area exactly.
     pub mass: Vec<Real>,
     /// Hydrostatic pressures.
     pub pressure: Vec<Real>,
@@ -26,8 +26,7 @@ pub struct FluidLattice {
 
 impl FluidLattice {
     /// Builds the lattice of a scene. Each particle's hydrostatic pressure is
-    /// p = ρ₀ g cos θ₀ (η − z) below the local surface η, and its density the Tait
-    /// equation's inverse ρ = ρ₀ (1 + γp/(ρ₀c₀²))^(1/γ). A layer in a tank that starts
+    /// p = ρ₀ g cos θ₀ (η − z) below the local surface η. A layer in a tank that starts
     /// rolled by θ₀ has its surface level in the world, η = D − x tan θ₀ in the tank (the
     /// line through the tank's centre at the still depth, which keeps the fluid's area).
     pub fn from_scene(scene: &Scene) -> Self {
@@ -44,8 +43,8 @@ impl FluidLattice {
         let sx = width / nx as f64;
         let sz = base_height / nz as f64;
         let left = -0.5 * l;
-        let fluid = Fluid::from_scene(scene);
         let mut lattice = Self {
+            density: rho0 as Real,
             spacing: Vec2::new(sx as Real, sz as Real),
             ..Self::default()
         };
@@ -65,10 +64,8 @@ impl FluidLattice {
             for k in 0..rows {
                 let z = (k as f64 + 0.5) * sz;
                 let p = (rho0 * scene.scheme.gravity * tilt.cos() * (surface - z).max(0.0)) as Real;
-                let rho = fluid.density_at_pressure(p);
                 lattice.pos.push(Point::new(x, z));
-                lattice.rho.push(rho);
-                lattice.mass.push(rho * sx as Real * sz as Real);
+                lattice.mass.push(lattice.density * sx as Real * sz as Real);
                 lattice.pressure.push(p);
             }
         }
@@ -98,6 +95,10 @@ fn initial_roll(scene: &Scene) -> f64 {
     }
 }
 
+/// The spawned lattice's horizontal and vertical spacing: a particle's area is their product.
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct LatticeSpacing(pub Vec2);
+
 /// Spawns one entity per lattice particle, with ids 0..N in lattice order (column by
 /// column), but in the order of the neighbour grid's cells (lattice order within a cell).
 /// The entities' order in their table, which every query walks, is then the store's slot
@@ -121,7 +122,7 @@ pub fn spawn_fluid(world: &mut World, lattice: &FluidLattice) {
             id,
             Position(lattice.pos[k]),
             Velocity(Vec2::ZERO),
-            Density(lattice.rho[k]),
+            Density(lattice.density),
             Pressure(lattice.pressure[k]),
             Mass(lattice.mass[k]),
             Phase::Interior,

@@ -14,6 +14,10 @@ pub struct ParticleStore {
     pub slot_of_id: Vec<u32>,
     /// Position \[m\], tank frame.
     pub pos: Vec<Point>,
+    /// Position at the start of the running step (or of the last one, between steps), by
+    /// slot: what the step has moved `pos` from. Kept by the engine after each neighbour
+    /// search.
+    pub start_pos: Vec<Point>,
     /// Velocity relative to the tank [m/s].
     pub vel: Vec<Vec2>,
     /// Density [kg/m³].
@@ -85,6 +89,7 @@ impl ParticleStore {
             id: (0..n as u32).collect(),
             slot_of_id: (0..n as u32).collect(),
             pos: vec![Point::ZERO; n],
+            start_pos: vec![Point::ZERO; n],
             vel: vec![Vec2::ZERO; n],
             rho: vec![0.0; n],
             mass: vec![0.0; n],
@@ -104,6 +109,34 @@ impl ParticleStore {
     /// True when the store holds no particle.
     pub fn is_empty(&self) -> bool {
         self.pos.is_empty()
+    }
+
+    /// Moves the gathered state of every slot k (id, position, velocity, density, pressure,
+    /// mass, phase) to slot `dest[k]`, in place, following the permutation's cycles (no
+    /// memory beyond `dest`, which it consumes), and updates `slot_of_id`. The other fields
+    /// are rewritten by every step before they are read, and are left where they are.
+    pub fn permute(&mut self, dest: &mut [u32]) {
+        let n = self.len();
+        assert_eq!(dest.len(), n, "a destination slot per slot");
+        for i in 0..n {
+            loop {
+                let j = dest[i] as usize;
+                if j == i {
+                    break;
+                }
+                self.id.swap(i, j);
+                self.pos.swap(i, j);
+                self.vel.swap(i, j);
+                self.rho.swap(i, j);
+                self.pressure.swap(i, j);
+                self.mass.swap(i, j);
+                self.phase.swap(i, j);
+                dest.swap(i, j);
+            }
+        }
+        for (k, &id) in self.id.iter().enumerate() {
+            self.slot_of_id[id as usize] = k as u32;
+        }
     }
 
     /// The fields a fluid neighbour contributes.

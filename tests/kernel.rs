@@ -1,10 +1,8 @@
-//! The quintic kernel and the Tait equation of state against their closed forms.
+//! The quintic kernel against its closed forms (the Tait equation's tests are beside its
+//! system, `systems/equation_of_state.rs`).
 
-use slosh_ecs::fluid::Fluid;
 use slosh_ecs::kernel::QuinticKernel;
 use slosh_ecs::math::{Real, Vec2, wide};
-
-mod common;
 
 #[test]
 fn kernel_integrates_to_one_in_2d() {
@@ -97,66 +95,4 @@ fn lattice_sums_reproduce_a_constant_and_a_linear_gradient() {
     }
     assert!((sum - 1.0).abs() < 2e-3, "Σ W ΔV = {sum}");
     assert!((moment - 1.0).abs() < 2e-3, "Σ x ∂W/∂x ΔV = {moment}");
-}
-
-/// The pressure resolution of the stored density: one rounding unit of ρ/ρ₀ moves p by
-/// B·γ·ε (0.1 Pa for Case 1 in f32), so the closed forms are compared to a few of those.
-fn pressure_resolution(b: f64, gamma: f64) -> f64 {
-    4.0 * b * gamma * wide(Real::EPSILON)
-}
-
-#[test]
-fn tait_equation_of_state() {
-    let scene = common::scene("case1.ron", &[]);
-    let f = Fluid::from_scene(&scene);
-    let b = 1000.0 * 40.0 * 40.0 / 7.0;
-    let dp = pressure_resolution(b, 7.0);
-    assert!(wide(f.pressure(1000.0)).abs() < 1e-9);
-    assert!((wide(f.pressure(1010.0)) - b * (1.01f64.powi(7) - 1.0)).abs() < dp);
-    for p in [0.0, 100.0, 2943.0, 1e5] {
-        let back = wide(f.pressure(f.density_at_pressure(p as Real)));
-        assert!(
-            (back - p).abs() < dp.max(1e-6 * p),
-            "{p} Pa came back as {back}"
-        );
-    }
-    let c = |rho: Real| wide(f.local_sound_speed(rho));
-    assert!((c(1000.0) - 40.0).abs() < 1e-12);
-    assert!((c(1010.0) - 40.0 * 1.01f64.powi(3)).abs() < 1e-5);
-}
-
-#[test]
-fn tait_equation_of_state_with_a_fractional_exponent() {
-    // γ = 7 takes the multiplication path; a fractional γ the general power.
-    let scene = common::scene("case1.ron", &["scheme.gamma=7.5"]);
-    let f = Fluid::from_scene(&scene);
-    let b = 1000.0 * 40.0 * 40.0 / 7.5;
-    let dp = pressure_resolution(b, 7.5);
-    assert!((wide(f.pressure(1010.0)) - b * (1.01f64.powf(7.5) - 1.0)).abs() < dp);
-    let c = wide(f.local_sound_speed(1010.0));
-    assert!((c - 40.0 * 1.01f64.powf(3.25)).abs() < 1e-5);
-    for p in [100.0, 2943.0] {
-        let back = wide(f.pressure(f.density_at_pressure(p as Real)));
-        assert!(
-            (back - p).abs() < dp.max(1e-6 * p),
-            "{p} Pa came back as {back}"
-        );
-    }
-}
-
-#[test]
-fn whole_number_exponents_round_the_same_in_every_build() {
-    // γ = 7 is evaluated as x · x² · x⁴ (square and multiply, in that order), not by `powi`,
-    // whose rounding may change with the call site: a build that only changed a buffer's
-    // capacity once gave a different Case 1 flow after 1.5 s because of it.
-    let scene = common::scene("case1.ron", &[]);
-    let f = Fluid::from_scene(&scene);
-    let b = f.stiffness();
-    for rho in [999.3, 1000.7, 1013.9, 1042.1] {
-        let x: Real = rho / 1000.0;
-        let x2 = x * x;
-        let x4 = x2 * x2;
-        assert_eq!(f.pressure(rho), b * (x * x2 * x4 - 1.0));
-        assert_eq!(f.local_sound_speed(rho), 40.0 * (x * x2));
-    }
 }
