@@ -54,7 +54,7 @@ pub mod prelude {
     pub use crate::clock::{SimClock, Stage};
     pub use crate::kernel::QuinticKernel;
     pub use crate::math::{Point, Real, Vec2, narrow2, wide, wide2};
-    pub use crate::neighbours::NeighbourGrid;
+    pub use crate::neighbours::{NeighbourGrid, Neighbourhood};
     pub use crate::particles::{
         Density, Mass, ParticleId, ParticleShifts, ParticleStore, Phase, Position, Pressure,
         Velocity,

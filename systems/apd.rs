@@ -27,7 +27,7 @@
 
 use crate::clock::SimClock;
 use crate::neighbours::NeighbourGrid;
-use crate::particles::{GhostParticles, ParticleShifts, ParticleStore, Phase, SlotScratch};
+use crate::particles::{ParticleShifts, ParticleStore, Phase, SlotScratch};
 use crate::prelude::*;
 use crate::scene::{Findings, SceneBlock, Section};
 use crate::systems::free_surface::{
@@ -271,13 +271,16 @@ impl Plugin for ApdPlugin {
 /// the same pairs inside the support.
 pub fn apd_sums(
     mut store: ResMut<ParticleStore>,
-    ghosts: Res<GhostParticles>,
-    grid: Res<NeighbourGrid>,
-    fluid: Res<crate::fluid::Fluid>,
+    neighbourhood: Neighbourhood,
     count_provided: Option<Res<NeighbourCountProvided>>,
     mut params: ResMut<Apd>,
     mut scratch: ResMut<SlotScratch>,
 ) {
+    let Neighbourhood {
+        grid,
+        ghosts,
+        fluid,
+    } = neighbourhood;
     let kernel = fluid.kernel;
     let local = params.velocity == ApdVelocity::Local;
     let sums = scratch.slice::<ApdSum>(store.len());

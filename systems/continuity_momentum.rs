@@ -10,8 +10,7 @@
 //! `EvalSet::Forces`.
 
 use crate::fluid::Fluid;
-use crate::neighbours::NeighbourGrid;
-use crate::particles::{GhostParticles, ParticleStore, Rates, SlotScratch};
+use crate::particles::{ParticleStore, Rates, SlotScratch};
 use crate::prelude::*;
 use crate::scene::{Findings, SceneBlock, Section};
 use rayon::prelude::*;
@@ -207,12 +206,15 @@ impl PairTerm {
 /// is antisymmetric (∇ⱼWⱼᵢ = −∇ᵢWᵢⱼ) and the continuity term symmetric.
 pub fn continuity_momentum(
     mut store: ResMut<ParticleStore>,
-    ghosts: Res<GhostParticles>,
-    grid: Res<NeighbourGrid>,
-    fluid: Res<Fluid>,
+    neighbourhood: Neighbourhood,
     viscosity: Res<Viscosity>,
     mut scratch: ResMut<SlotScratch>,
 ) {
+    let Neighbourhood {
+        grid,
+        ghosts,
+        fluid,
+    } = neighbourhood;
     let k = Constants::new(&fluid, &viscosity);
     // Both sets of packed sides, from the passes' shared scratch.
     let (fluid_sides, ghost_sides) = scratch.parts::<(Side, Side)>((store.len(), ghosts.len()));

@@ -27,7 +27,6 @@
 //!
 //! Its own pair pass after the rates (`EvalSet::Rates`): a scene without it pays nothing.
 
-use crate::fluid::Fluid;
 use crate::kernel::{KernelMoments, full_support_weight};
 use crate::particles::{ParticleStore, Rates};
 use crate::prelude::*;
@@ -146,13 +145,11 @@ impl Plugin for DensityDiffusionPlugin {
     }
 }
 
-/// What both forms' passes read besides the store: the neighbours, the ghosts, the
-/// constants and the body force.
+/// What both forms' passes read besides the store: the neighbourhood (lists, ghosts,
+/// constants), the body force and the settings.
 #[derive(bevy_ecs::system::SystemParam)]
 pub struct DiffusionPass<'w> {
-    grid: Res<'w, NeighbourGrid>,
-    ghosts: Res<'w, crate::particles::GhostParticles>,
-    fluid: Res<'w, Fluid>,
+    neighbourhood: Neighbourhood<'w>,
     tank: Res<'w, TankKinematics>,
     diffusion: Res<'w, DensityDiffusion>,
 }
@@ -160,13 +157,14 @@ pub struct DiffusionPass<'w> {
 impl DiffusionPass<'_> {
     /// The kernel, δ h c₀, η² = 0.01h² and the body-force field of this evaluation.
     fn constants(&self) -> (QuinticKernel, Real, Real, crate::tank::BodyForceField) {
-        let kernel = self.fluid.kernel;
+        let fluid = &self.neighbourhood.fluid;
+        let kernel = fluid.kernel;
         let h = kernel.h();
         (
             kernel,
-            self.diffusion.delta * h * self.fluid.sound_speed,
+            self.diffusion.delta * h * fluid.sound_speed,
             0.01 * h * h,
-            self.tank.body_force_field(self.fluid.gravity),
+            self.tank.body_force_field(fluid.gravity),
         )
     }
 }
@@ -183,7 +181,7 @@ pub fn pair_term(rho_ji: Real, hydrostatic_ji: Real, along: Real, r: Real, eta2:
 /// ρⱼᵢᴴ = (ρᵢ/cᵢ²) f·(rⱼ − rᵢ) (dρ/dp = 1/cᵢ² for the Tait equation, dp = ρᵢ f·dr), so that
 /// the Tait lattice at rest is hydrostatic to second order in the pair's height difference.
 pub fn diffuse_density(mut store: ResMut<ParticleStore>, pass: DiffusionPass) {
-    let DiffusionPass { grid, ghosts, .. } = &pass;
+    let Neighbourhood { grid, ghosts, .. } = &pass.neighbourhood;
     let (kernel, scale, eta2, field) = pass.constants();
     let (view, out) = store.split();
     let (rho, mass, pos, vel, c) = (view.rho, view.mass, view.pos, view.vel, view.sound_speed);
@@ -241,7 +239,7 @@ pub fn diffuse_density_renormalised(
     pass: DiffusionPass,
     mut scratch: ResMut<crate::particles::SlotScratch>,
 ) {
-    let DiffusionPass { grid, ghosts, .. } = &pass;
+    let Neighbourhood { grid, ghosts, .. } = &pass.neighbourhood;
     let (kernel, scale, eta2, field) = pass.constants();
     let taper = pass.diffusion.near_surface == NearSurface::Taper;
     // The kernel values feed only the taper's completeness.

@@ -10,8 +10,7 @@
 //! It keeps the thin surface layer together (the paper likens it to a surface tension) where
 //! APD, which needs a full neighbourhood, cannot act.
 
-use crate::neighbours::NeighbourGrid;
-use crate::particles::{GhostParticles, ParticleStore, Phase, SlotScratch};
+use crate::particles::{ParticleStore, Phase, SlotScratch};
 use crate::prelude::*;
 use crate::scene::{Findings, SceneBlock, Section};
 use rayon::prelude::*;
@@ -72,12 +71,15 @@ impl Plugin for VxsphPlugin {
 /// shared scratch.
 pub fn vxsph(
     mut store: ResMut<ParticleStore>,
-    ghosts: Res<GhostParticles>,
-    grid: Res<NeighbourGrid>,
-    fluid: Res<crate::fluid::Fluid>,
+    neighbourhood: Neighbourhood,
     params: Res<Vxsph>,
     mut scratch: ResMut<SlotScratch>,
 ) {
+    let Neighbourhood {
+        grid,
+        ghosts,
+        fluid,
+    } = neighbourhood;
     let kernel = fluid.kernel;
     let eps = params.epsilon;
     // Room for a layer of every slot (the rates take more of the scratch than that), filled

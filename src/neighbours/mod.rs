@@ -34,8 +34,9 @@
 //! rebuilt every step would not last one step ([`NeighbourGrid::fit_skin`]), then narrows
 //! back once the flow calms.
 
+use crate::fluid::Fluid;
 use crate::math::{Point, Real, Vec2, narrow2, wide};
-use crate::particles::FieldView;
+use crate::particles::{FieldView, GhostParticles};
 use crate::tank::Tank;
 use bevy_ecs::prelude::*;
 use column_schedule::ColumnSchedule;
@@ -45,6 +46,18 @@ use std::sync::{Mutex, PoisonError};
 mod column_schedule;
 #[macro_use]
 mod lists;
+
+/// What every pair pass reads besides the store it updates: the neighbour lists, the wall
+/// ghosts and the fluid's constants (its kernel), as one system parameter.
+#[derive(bevy_ecs::system::SystemParam)]
+pub struct Neighbourhood<'w> {
+    /// The grid and its neighbour lists.
+    pub grid: Res<'w, NeighbourGrid>,
+    /// The wall ghosts of this evaluation.
+    pub ghosts: Res<'w, GhostParticles>,
+    /// The fluid's constants and kernel.
+    pub fluid: Res<'w, Fluid>,
+}
 
 /// Skin added to the support radius, as a fraction of the support.
 pub const SKIN_FRACTION: Real = 0.1;
