@@ -2,10 +2,10 @@
 //!
 //! A step runs many parallel regions (four pair passes, and the short loops over the
 //! particles beside them) with sequential work between them. A rayon worker that finds no job
-//! spins briefly and then sleeps; the next region must wake it (a futex wake, 10–30 µs on
-//! this project's machine) and, at its end, the thread that waits for the other's half may
-//! have gone to sleep too. Stamped inside the pair passes, that hand-off was 40–50 µs per
-//! pass on two threads, 160–200 µs of a 2.5 ms step.
+//! spins briefly and then sleeps; the next region must wake it (a futex wake) and, at its
+//! end, the thread that waits for the other's half may have gone to sleep too: stamped
+//! inside the pair passes, that hand-off was a measurable share of a Case 1 step on two
+//! threads.
 //!
 //! [`with_workers_awake`] runs the step beside one job per other worker that, until the step
 //! is done, executes whatever jobs the step's regions offer and, between them, yields its
@@ -15,8 +15,8 @@
 //! benches side by side ran twice as long as without keepers. Alone, a keeper's core is
 //! busy for the whole step, at about the CPU time rayon's own idle spinning and futex calls
 //! cost before; between steps (output, checkpoints) the workers sleep as before. Nothing
-//! changes in what is computed (docs/notes/performance-journal.md, "Workers kept awake through the step":
-//! Case 1 on two threads 9–24 % faster, batch by batch).
+//! changes in what is computed (docs/notes/performance-journal.md, "Workers kept awake
+//! through the step", has the measurements).
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 

@@ -126,8 +126,8 @@ impl TaitEquationOfState {
 }
 
 /// An exponent: by multiplications when it is a small whole number (the paper's γ = 7 and
-/// (γ − 1)/2 = 3; `powf` was 2.4 % of a Case 1 step, for two calls per particle), by `powf`
-/// otherwise.
+/// (γ − 1)/2 = 3; `powf`, a library call, cost more than the rest of the equation), by
+/// `powf` otherwise.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Power {
     Whole(u32),

@@ -138,7 +138,7 @@ pub fn count_neighbours(
     let (view, out) = store.split();
     // The count is symmetric in the pair: each fluid pair is counted once, for both. Every
     // listed pair adds its in-support test (0 or 1) without a branch: in developed flow the
-    // test is unpredictable and its mispredictions doubled this pass's cost.
+    // test is unpredictable and its mispredictions cost more than the count.
     let in_support = grid.support_test();
     let inside = move |r2: Real| u32::from(in_support(r2));
     out.neighbour_count.fill(0);

@@ -145,3 +145,39 @@ fn a_front_end_path_is_recognised_and_a_longer_name_is_not() {
         "output"
     ));
 }
+
+#[test]
+fn the_readmes_module_map_names_every_module() {
+    // Every file and folder of `src/` and `systems/` (lib.rs and main.rs, which every crate
+    // has, and systems/mod.rs, the folder's own, aside) is in the README's module map.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let start = readme
+        .find("## Architecture")
+        .expect("an Architecture section");
+    let map = &readme[start..];
+    let map = &map[..map.find("```\n\n").expect("the map's code block")];
+    let mut missing = Vec::new();
+    for dir in ["src", "systems"] {
+        for entry in std::fs::read_dir(root.join(dir)).unwrap() {
+            let name = entry.unwrap().file_name().into_string().unwrap();
+            if ["lib.rs", "main.rs", "mod.rs"].contains(&name.as_str()) {
+                continue;
+            }
+            let named = map
+                .split(|c: char| c.is_whitespace() || ",:()".contains(c))
+                .any(|word| {
+                    word.trim_end_matches('/') == name.trim_end_matches(".rs")
+                        || word == name
+                        || word == format!("{name}/")
+                });
+            if !named {
+                missing.push(format!("{dir}/{name}"));
+            }
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "not in the README's module map: {missing:?}"
+    );
+}

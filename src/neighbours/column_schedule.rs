@@ -143,7 +143,7 @@ impl ColumnSchedule {
 }
 
 /// Runs one column task, compiled as a function of its own: inlined into the worker loop,
-/// beside its atomics, the pair loop ran 10 % slower on one thread.
+/// beside its atomics, the pair loop ran slower (docs/notes/performance-journal.md).
 #[inline(never)]
 fn run_column(column: &impl Fn(usize), c: usize) {
     column(c)
