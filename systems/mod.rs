@@ -16,6 +16,7 @@
 //! | `equation_of_state.rs`   | [`TaitEquationOfStatePlugin`] | `EvalSet::EquationOfState`         | always             |
 //! | `continuity_momentum.rs` | [`ContinuityMomentumPlugin`] | `EvalSet::Rates`                    | always (Π with `viscosity`) |
 //! | `body_force.rs`          | [`BodyForcePlugin`]        | `EvalSet::Forces`                     | always             |
+//! | `laminar_viscosity.rs`   | [`LaminarViscosityPlugin`] | `EvalSet::Forces`                     | `laminar_viscosity` |
 //! | `predictor_corrector.rs` | [`PredictorCorrectorPlugin`] | `StepSet::Predict`, `Correct`       | always             |
 //! | `free_surface.rs`        | [`FreeSurfacePlugin`]      | `StepSet::FreeSurface`                | `free_surface`     |
 //! | `density_correction.rs`  | [`ShepardFilterPlugin`]    | `StepSet::DensityCorrection`          | `density_correction` |
@@ -35,6 +36,7 @@ pub mod elevation_probe;
 pub mod equation_of_state;
 pub mod free_slip_walls;
 pub mod free_surface;
+pub mod laminar_viscosity;
 pub mod neighbour_grid;
 pub mod predictor_corrector;
 pub mod pressure_sensors;
@@ -53,6 +55,7 @@ pub use elevation_probe::ElevationProbePlugin;
 pub use equation_of_state::TaitEquationOfStatePlugin;
 pub use free_slip_walls::FreeSlipWallsPlugin;
 pub use free_surface::FreeSurfacePlugin;
+pub use laminar_viscosity::LaminarViscosityPlugin;
 pub use neighbour_grid::NeighbourGridPlugin;
 pub use predictor_corrector::PredictorCorrectorPlugin;
 pub use pressure_sensors::PressureSensorsPlugin;
@@ -73,6 +76,7 @@ pub fn stock_blocks() -> Vec<BlockEntry> {
         BlockEntry::of::<continuity_momentum::ArtificialViscosity>(),
         BlockEntry::of::<free_surface::FreeSurfaceDetection>(),
         BlockEntry::of::<density_diffusion::DensityDiffusionSpec>(),
+        BlockEntry::of::<laminar_viscosity::LaminarViscositySpec>(),
         BlockEntry::of::<density_correction::DensityCorrection>(),
         BlockEntry::of::<vxsph::VxsphSpec>(),
         BlockEntry::of::<apd::Shifting>(),

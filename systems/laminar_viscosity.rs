@@ -1,0 +1,337 @@
+//! Laminar (physical) viscosity, Morris, Fox & Zhu 1997 (their Eq. 8, with μ = ρν):
+//!
+//! (Duᵢ/Dt)_ν = Σⱼ mⱼ ν (ρᵢ + ρⱼ)/(ρᵢ ρⱼ) · (rᵢⱼ·∇ᵢWᵢⱼ)/(rᵢⱼ² + η²) · uᵢⱼ,  η² = 0.01 h²,
+//!
+//! a discrete ν∇²u that needs only first derivatives of the kernel. Beside (or instead of)
+//! Monaghan's Π, which acts like ν ≈ αhc₀/8 (four thousand times water's at the paper's
+//! α = 0.06, c₀ = 40 m/s, h = 1.33 cm), this is the viscosity of the fluid itself:
+//! `scheme.laminar_viscosity: Some((nu: 1.0e-6))` for water at 20 °C.
+//!
+//! At the walls the ghosts take part with the velocity the wall condition gives them:
+//! `walls: FreeSlip` (the default) their mirrored velocity, which has no tangential
+//! difference with the source, so no shear at the wall; `walls: NoSlip` the opposite of
+//! their source's velocity, the wall being at rest in the tank's frame, so the wall drags
+//! the fluid beside it (only this term sees it: the pressure and Π still use the mirror).
+
+use crate::particles::ParticleStore;
+use crate::prelude::*;
+use crate::scene::{Findings, SceneBlock, Section};
+
+/// `scheme.laminar_viscosity`: the kinematic viscosity and the wall condition it sees.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LaminarViscositySpec {
+    /// ν [m²/s] (water at 20 °C: 1.0e-6).
+    pub nu: f64,
+    /// The velocity of the wall ghosts in this term.
+    #[serde(default)]
+    pub walls: ViscousWalls,
+}
+
+/// What the wall ghosts' velocity is in the viscous term.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize)]
+pub enum ViscousWalls {
+    /// The mirrored velocity: no shear stress at the walls.
+    #[default]
+    FreeSlip,
+    /// −u of the ghost's source: the fluid at the wall at rest relative to the tank.
+    NoSlip,
+}
+
+impl SceneBlock for LaminarViscositySpec {
+    const NAME: &'static str = "laminar_viscosity";
+    const SECTION: Section = Section::Scheme;
+
+    fn check(&self, scene: &Scene, findings: &mut Findings) {
+        if !(self.nu.is_finite() && self.nu >= 0.0) {
+            findings.error(
+                Self::path("nu"),
+                format!(
+                    "must be zero or positive (water: 1.0e-6 m²/s), got {}",
+                    self.nu
+                ),
+            );
+            return;
+        }
+        // The explicit viscous limit, Δt ≤ 0.125 h²/ν (Morris et al. 1997, Eq. 12).
+        let (h, dt) = (scene.smoothing_length(), scene.scheme.time_step);
+        if self.nu > 0.0 && dt > 0.125 * h * h / self.nu {
+            findings.warn(
+                "scheme.time_step",
+                format!(
+                    "Δt = {dt} s exceeds the laminar viscous limit 0.125 h²/ν = {:.2e} s",
+                    0.125 * h * h / self.nu
+                ),
+            );
+        }
+    }
+
+    fn plugin(&self, _scene: &Scene) -> Option<Box<dyn Plugin>> {
+        Some(Box::new(LaminarViscosityPlugin {
+            nu: self.nu as Real,
+            walls: self.walls,
+        }))
+    }
+}
+
+/// Adds the laminar viscous acceleration to the rates, after the body force.
+pub struct LaminarViscosityPlugin {
+    /// ν [m²/s].
+    pub nu: Real,
+    /// The wall condition of the term.
+    pub walls: ViscousWalls,
+}
+
+/// ν and the wall condition, as a resource.
+#[derive(Resource, Clone, Copy, Debug)]
+pub struct LaminarViscosity {
+    /// ν [m²/s].
+    pub nu: Real,
+    /// The wall condition of the term.
+    pub walls: ViscousWalls,
+}
+
+impl Plugin for LaminarViscosityPlugin {
+    fn build(&self, sim: &mut Simulation) {
+        sim.insert_resource(LaminarViscosity {
+            nu: self.nu,
+            walls: self.walls,
+        });
+        sim.add_systems(
+            Evaluation,
+            laminar_viscosity
+                .after(super::body_force::body_force)
+                .in_set(EvalSet::Forces),
+        );
+    }
+}
+
+/// The pair's factor ν (ρᵢ + ρⱼ)/(ρᵢ ρⱼ) · r W′(r)/(r² + η²) (rᵢⱼ·∇ᵢWᵢⱼ = r W′(r)); particle i
+/// gains mⱼ times it times uᵢⱼ, particle j loses mᵢ times it times uᵢⱼ (the pair's forces
+/// cancel: momentum is conserved).
+#[inline(always)]
+pub fn pair_factor(nu: Real, rho_i: Real, rho_j: Real, r: Real, dw_dr: Real, eta2: Real) -> Real {
+    nu * (rho_i + rho_j) / (rho_i * rho_j) * (r * dw_dr) / (r * r + eta2)
+}
+
+/// Adds (Duᵢ/Dt)_ν to every particle's acceleration; each fluid pair once.
+pub fn laminar_viscosity(
+    mut store: ResMut<ParticleStore>,
+    neighbourhood: Neighbourhood,
+    viscosity: Res<LaminarViscosity>,
+) {
+    let Neighbourhood {
+        grid,
+        ghosts,
+        fluid,
+    } = neighbourhood;
+    let (nu, no_slip) = (viscosity.nu, viscosity.walls == ViscousWalls::NoSlip);
+    let kernel = fluid.kernel;
+    let eta2 = 0.01 * kernel.h() * kernel.h();
+    let (view, out) = store.split();
+    let view = view.trimmed();
+    let (vel, rho, mass) = (view.vel, view.rho, view.mass);
+    let (ghost_vel, ghost_rho, ghost_mass, source) =
+        (&ghosts.vel, &ghosts.rho, &ghosts.mass, &ghosts.source);
+    grid.for_each_pair(
+        view.pos,
+        &ghosts.pos,
+        out.rates,
+        move |s_i, s_j, i, j, _, r| {
+            let f = pair_factor(nu, rho[i], rho[j], r, kernel.derivative(r), eta2);
+            let u_ij = vel[i] - vel[j];
+            s_i.acc += u_ij * (mass[j] * f);
+            s_j.acc -= u_ij * (mass[i] * f);
+        },
+        move |s_i, i, g, _, r| {
+            let f = pair_factor(nu, rho[i], ghost_rho[g], r, kernel.derivative(r), eta2);
+            let u_g = if no_slip {
+                -vel[source[g] as usize]
+            } else {
+                ghost_vel[g]
+            };
+            s_i.acc += (vel[i] - u_g) * (ghost_mass[g] * f);
+        },
+    );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fluid::Fluid;
+    use crate::systems::FreeSlipWallsPlugin;
+    use crate::systems::test_cloud::{self, Snapshot, Snapshots, in_first_evaluation};
+
+    /// Takes a second snapshot in the first predictor evaluation, after the first.
+    fn after_first(
+        store: Res<ParticleStore>,
+        ghosts: Res<crate::particles::GhostParticles>,
+        clock: Res<SimClock>,
+        mut snapshots: ResMut<Snapshots>,
+    ) {
+        if clock.step == 0 && clock.stage == Stage::Predictor && snapshots.0.len() == 1 {
+            snapshots.0.push(Snapshot {
+                store: store.clone(),
+                ghosts: ghosts.clone(),
+            });
+        }
+    }
+
+    /// The store just before and just after the laminar pass in the first evaluation, for a
+    /// scene with `overrides` and the velocity field `u(x, z)` (no displacement, so that
+    /// the lattice is regular), with or without the walls.
+    fn around_the_pass(
+        overrides: &[&str],
+        walls: bool,
+        u: impl Fn(Point) -> Vec2,
+    ) -> (Snapshot, Snapshot, Fluid) {
+        let scene = test_cloud::scene(overrides);
+        let mut sim = Simulation::from_scene_with(&scene, |set| {
+            if !walls {
+                set.disable::<FreeSlipWallsPlugin>();
+            }
+        });
+        sim.initialise().unwrap_or_else(|d| panic!("{d}"));
+        let mut q = sim.world.query::<(&Position, &mut Velocity)>();
+        for (p, mut v) in q.iter_mut(&mut sim.world) {
+            v.0 = u(p.0);
+        }
+        let (mut snapshots, sim) = test_cloud::first_step(sim, |sim| {
+            sim.add_systems(
+                Evaluation,
+                (
+                    in_first_evaluation
+                        .after(crate::systems::body_force::body_force)
+                        .before(laminar_viscosity),
+                    after_first.after(laminar_viscosity),
+                )
+                    .in_set(EvalSet::Forces),
+            );
+        });
+        let fluid = *sim.world.resource::<Fluid>();
+        let after = snapshots.remove(1);
+        (snapshots.remove(0), after, fluid)
+    }
+
+    /// Each slot's viscous acceleration: what the pass added.
+    fn added(before: &Snapshot, after: &Snapshot) -> Vec<Vec2> {
+        before
+            .store
+            .rates
+            .iter()
+            .zip(&after.store.rates)
+            .map(|(b, a)| a.acc - b.acc)
+            .collect()
+    }
+
+    const NU: &str = "scheme.laminar_viscosity=Some((nu: 1.0e-3))";
+
+    #[test]
+    fn a_quadratic_shear_gets_nu_times_its_laplacian() {
+        // u = (A z², 0): ν∇²u = (2Aν, 0) everywhere. The bottom's free-slip mirror extends
+        // z² evenly, so the sum is complete there too; the rows within a support of the
+        // surface and of the side walls (where the mirror reverses uₓ) are left out.
+        let a = 2.0;
+        let (before, after, fluid) = around_the_pass(
+            &["fluid.spacing=0.02", "scheme.time_step=2e-4", NU],
+            true,
+            |p| Vec2::new((a * p.y * p.y) as Real, 0.0),
+        );
+        let reach = wide(fluid.kernel.support());
+        let exact = 2.0 * a * 1.0e-3;
+        let added = added(&before, &after);
+        let mut checked = 0;
+        for (k, p) in before.store.pos.iter().enumerate() {
+            if p.y < 0.30 - reach - 0.01 && p.x.abs() < 0.865 - reach - 0.01 {
+                let got = wide2(added[k]);
+                assert!(
+                    (got.x - exact).abs() < 0.03 * exact && got.y.abs() < 1e-3 * exact,
+                    "at {p}: {got} against ({exact}, 0)"
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked > 300, "{checked} particles checked");
+    }
+
+    #[test]
+    fn the_pass_is_the_brute_force_sum_and_conserves_momentum_without_walls() {
+        // A displaced, moving, uneven cloud: the pass against Morris's sum over every other
+        // particle; without walls the pair forces cancel.
+        let scene = test_cloud::scene(&[NU]);
+        let mut sim = Simulation::from_scene_with(&scene, |set| {
+            set.disable::<FreeSlipWallsPlugin>();
+        });
+        test_cloud::perturb(&mut sim, 0.2, 0.3, 0.5);
+        let (snapshots, sim) = test_cloud::first_step(sim, |sim| {
+            sim.add_systems(
+                Evaluation,
+                (
+                    in_first_evaluation
+                        .after(crate::systems::body_force::body_force)
+                        .before(laminar_viscosity),
+                    after_first.after(laminar_viscosity),
+                )
+                    .in_set(EvalSet::Forces),
+            );
+        });
+        let kernel = sim.world.resource::<Fluid>().kernel;
+        let (before, after) = (&snapshots[0], &snapshots[1]);
+        let s = &before.store;
+        let eta2 = 0.01 * kernel.h() * kernel.h();
+        let added = added(before, after);
+        let mut momentum = Vec2::ZERO;
+        let mut scale: Real = 0.0;
+        for (i, &added) in added.iter().enumerate() {
+            let mut acc = Vec2::ZERO;
+            for j in (0..s.pos.len()).filter(|&j| j != i) {
+                let r = narrow2(s.pos[i] - s.pos[j]).length();
+                if r >= kernel.support() || r == 0.0 {
+                    continue;
+                }
+                let f = 1.0e-3 * (s.rho[i] + s.rho[j]) / (s.rho[i] * s.rho[j])
+                    * r
+                    * kernel.derivative(r)
+                    / (r * r + eta2);
+                acc += (s.vel[i] - s.vel[j]) * (s.mass[j] * f);
+            }
+            assert!(
+                (added - acc).length() <= 1e-9 * acc.length().max(1e-6),
+                "slot {i}: {added} against {acc}"
+            );
+            momentum += added * s.mass[i];
+            scale = scale.max((added * s.mass[i]).length());
+        }
+        assert!(
+            momentum.length() < 1e-10 * scale * s.pos.len() as Real,
+            "Σ m a = {momentum} (largest term {scale})"
+        );
+    }
+
+    #[test]
+    fn a_no_slip_wall_drags_a_uniform_flow_and_a_free_slip_wall_does_not() {
+        let uniform = |_: Point| Vec2::new(0.1, 0.0);
+        for (walls, drags) in [("FreeSlip", false), ("NoSlip", true)] {
+            let spec = format!("scheme.laminar_viscosity=Some((nu: 1.0e-3, walls: {walls}))");
+            let (before, after, fluid) = around_the_pass(&[&spec], true, uniform);
+            let added = added(&before, &after);
+            let reach = wide(fluid.kernel.support());
+            // Away from the side walls, where either mirror turns the flow into the wall.
+            let away = before
+                .store
+                .pos
+                .iter()
+                .enumerate()
+                .filter(|(_, p)| p.x.abs() < 0.865 - reach);
+            for (k, p) in away {
+                let ax = wide(added[k].x);
+                // (A particle a support or more above the nearest ghost row sees none.)
+                if drags && p.y < reach - 0.03 {
+                    assert!(ax < -1e-6, "{walls}: at {p} the bottom must brake: {ax}");
+                } else {
+                    assert!(ax.abs() < 1e-9, "{walls}: at {p} a uniform flow feels {ax}");
+                }
+            }
+        }
+    }
+}
