@@ -5,7 +5,8 @@
 //! What is saved is what the next step reads: every particle's position, velocity, density,
 //! pressure and phase (by particle id), the step and time, the output frame count and the
 //! wall-contact count, and the neighbour grid's state: its skin, and each particle's
-//! position when the grid was last rebuilt and at the last gather. From those, [`Checkpoint::restore`]
+//! position when the grid was last rebuilt and at the start of the last step (the store's
+//! `start_pos`, the reference of the grid's one-step move). From those, [`Checkpoint::restore`]
 //! rebuilds the cell order, the ghost set and the neighbour lists exactly as the
 //! uninterrupted run holds them (they are kept over several steps, and the order of every
 //! pair sum follows them). The scene text
@@ -54,7 +55,7 @@ pub struct Checkpoint {
     output_frames: u64,
     wall_reflections: u64,
     particles: Vec<Saved>,
-    /// By particle id: position at the last grid rebuild and at the last gather; empty
+    /// By particle id: position at the last grid rebuild and at the last step's start; empty
     /// before the first step (or from a version 1 file).
     grid: Vec<(Point, Point)>,
     /// The neighbour grid's skin \[m\]; 0 from a version 1 or 2 file (the starting skin).

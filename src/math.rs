@@ -3,8 +3,8 @@
 //! Positions are [`Point`], `f64` in every build. Every other particle quantity (velocities,
 //! densities, pressures, the rates and pair sums) is [`Real`], so its precision is a single
 //! decision: `f64`, or `f32` with the `f32` Cargo feature (`cargo run --release --features
-//! f32 -- …`), faster and less accurate (docs/notes/performance-journal.md). Everything that accumulates over the run or over the
-//! particles stays `f64` in both builds: the clock, the scene's parameters, the tank motion,
+//! f32 -- …`), faster and less accurate. Everything that accumulates over the run or over
+//! the particles stays `f64` in both builds: the clock, the scene's parameters, the tank motion,
 //! the run statistics, the probes and the validation's analysis. Why positions are kept in
 //! `f64`, and why `f32` is not the default: `docs/notes/performance-journal.md`, "Precision".
 

@@ -6,7 +6,7 @@
 //! | `StepSet`            | what runs there                                              |
 //! |----------------------|--------------------------------------------------------------|
 //! | `First`              | empty: user hook at the start of a step                      |
-//! | `NeighbourGrid`      | empty the last step's shifts; run the [`NeighbourSearch`] schedule |
+//! | `NeighbourGrid`      | empty the shifts; run [`NeighbourSearch`]; keep the step-start positions |
 //! | `PredictorEvaluation`| run the [`Evaluation`] schedule at tⁿ (state n)              |
 //! | `Predict`            | predictor half step                                          |
 //! | `CorrectorEvaluation`| run the [`Evaluation`] schedule at tⁿ + Δt/2                 |
@@ -44,7 +44,8 @@
 //!
 //! | `SearchSet` | what runs there                                                      |
 //! |-------------|----------------------------------------------------------------------|
-//! | `Sort`      | gather the entities into the cell-sorted store; re-sort when needed  |
+//! | `Gather`    | the engine copies the entities' components into their store slots    |
+//! | `Sort`      | re-sort the store by cell when the kept lists would not do           |
 //! | `Ghosts`    | decide and bin the ghost particles (after a re-sort)                 |
 //! | `Lists`     | build the neighbour lists (after a re-sort)                          |
 //!

@@ -270,7 +270,7 @@ mod tests {
         let (mut snapshots, sim) = test_cloud::first_step(sim, |sim| {
             sim.add_systems(
                 Evaluation,
-                in_first_evaluation
+                in_first_evaluation::<0>
                     .after(continuity_momentum)
                     .in_set(EvalSet::Rates),
             );

@@ -5,6 +5,7 @@
 //! equation's density: the engine spawns the fluid at rest with its hydrostatic pressure,
 //! at the rest density ρ₀, and knows no law that relates the two.
 
+use crate::diagnostics::RunStatus;
 use crate::fluid::Fluid;
 use crate::particles::{Density, LatticeSpacing, Mass, ParticleStore, Phase};
 use crate::prelude::*;
@@ -33,8 +34,12 @@ impl Plugin for TaitEquationOfStatePlugin {
 
 /// Gives every spawned particle the density at which Eq. 4 holds its hydrostatic pressure,
 /// ρ = ρ₀ (1 + p/B)^(1/γ), and the mass ρ · Δx · Δz of its lattice cell (so Σ mᵢ/ρᵢ is the
-/// fluid's area exactly). Built before the first step; a restored checkpoint overwrites it.
+/// fluid's area exactly). Only before the first step (a plugin built into a running
+/// simulation leaves its state alone); a restored checkpoint overwrites it.
 fn settle_spawned_lattice(world: &mut World) {
+    if world.resource::<SimClock>().step > 0 || world.resource::<RunStatus>().initialised {
+        return;
+    }
     let eos = TaitEquationOfState::new(world.resource::<Fluid>());
     let spacing = world.resource::<LatticeSpacing>().0;
     let mut particles = world.query::<(&Pressure, &mut Density, &mut Mass)>();

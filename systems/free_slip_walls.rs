@@ -238,7 +238,7 @@ mod tests {
         let (mut snapshots, sim) = test_cloud::first_step(sim, |sim| {
             sim.add_systems(
                 Evaluation,
-                in_first_evaluation
+                in_first_evaluation::<0>
                     .after(mirror_ghosts)
                     .in_set(EvalSet::Ghosts),
             );

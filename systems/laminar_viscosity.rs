@@ -67,22 +67,18 @@ impl SceneBlock for LaminarViscositySpec {
     }
 
     fn plugin(&self, _scene: &Scene) -> Option<Box<dyn Plugin>> {
-        Some(Box::new(LaminarViscosityPlugin {
+        Some(Box::new(LaminarViscosityPlugin(LaminarViscosity {
             nu: self.nu as Real,
             walls: self.walls,
-        }))
+        })))
     }
 }
 
-/// Adds the laminar viscous acceleration to the rates, after the body force.
-pub struct LaminarViscosityPlugin {
-    /// ν [m²/s].
-    pub nu: Real,
-    /// The wall condition of the term.
-    pub walls: ViscousWalls,
-}
+/// Adds the laminar viscous acceleration to the rates, after the body force; its settings
+/// become the pass's resource.
+pub struct LaminarViscosityPlugin(pub LaminarViscosity);
 
-/// ν and the wall condition, as a resource.
+/// ν and the wall condition of the term, as a resource.
 #[derive(Resource, Clone, Copy, Debug)]
 pub struct LaminarViscosity {
     /// ν [m²/s].
@@ -93,10 +89,7 @@ pub struct LaminarViscosity {
 
 impl Plugin for LaminarViscosityPlugin {
     fn build(&self, sim: &mut Simulation) {
-        sim.insert_resource(LaminarViscosity {
-            nu: self.nu,
-            walls: self.walls,
-        });
+        sim.insert_resource(self.0);
         sim.add_systems(
             Evaluation,
             laminar_viscosity
@@ -160,21 +153,25 @@ mod tests {
     use super::*;
     use crate::fluid::Fluid;
     use crate::systems::FreeSlipWallsPlugin;
-    use crate::systems::test_cloud::{self, Snapshot, Snapshots, in_first_evaluation};
+    use crate::systems::test_cloud::{self, Snapshot, in_first_evaluation};
 
-    /// Takes a second snapshot in the first predictor evaluation, after the first.
-    fn after_first(
-        store: Res<ParticleStore>,
-        ghosts: Res<crate::particles::GhostParticles>,
-        clock: Res<SimClock>,
-        mut snapshots: ResMut<Snapshots>,
-    ) {
-        if clock.step == 0 && clock.stage == Stage::Predictor && snapshots.0.len() == 1 {
-            snapshots.0.push(Snapshot {
-                store: store.clone(),
-                ghosts: ghosts.clone(),
-            });
-        }
+    /// Runs `sim` one step; returns the store just before and just after the laminar pass
+    /// in its first evaluation.
+    fn step_around_the_pass(sim: Simulation) -> (Snapshot, Snapshot, Simulation) {
+        let (mut snapshots, sim) = test_cloud::first_step(sim, |sim| {
+            sim.add_systems(
+                Evaluation,
+                (
+                    in_first_evaluation::<0>
+                        .after(crate::systems::body_force::body_force)
+                        .before(laminar_viscosity),
+                    in_first_evaluation::<1>.after(laminar_viscosity),
+                )
+                    .in_set(EvalSet::Forces),
+            );
+        });
+        let after = snapshots.remove(1);
+        (snapshots.remove(0), after, sim)
     }
 
     /// The store just before and just after the laminar pass in the first evaluation, for a
@@ -196,21 +193,8 @@ mod tests {
         for (p, mut v) in q.iter_mut(&mut sim.world) {
             v.0 = u(p.0);
         }
-        let (mut snapshots, sim) = test_cloud::first_step(sim, |sim| {
-            sim.add_systems(
-                Evaluation,
-                (
-                    in_first_evaluation
-                        .after(crate::systems::body_force::body_force)
-                        .before(laminar_viscosity),
-                    after_first.after(laminar_viscosity),
-                )
-                    .in_set(EvalSet::Forces),
-            );
-        });
-        let fluid = *sim.world.resource::<Fluid>();
-        let after = snapshots.remove(1);
-        (snapshots.remove(0), after, fluid)
+        let (before, after, sim) = step_around_the_pass(sim);
+        (before, after, *sim.world.resource::<Fluid>())
     }
 
     /// Each slot's viscous acceleration: what the pass added.
@@ -263,20 +247,9 @@ mod tests {
             set.disable::<FreeSlipWallsPlugin>();
         });
         test_cloud::perturb(&mut sim, 0.2, 0.3, 0.5);
-        let (snapshots, sim) = test_cloud::first_step(sim, |sim| {
-            sim.add_systems(
-                Evaluation,
-                (
-                    in_first_evaluation
-                        .after(crate::systems::body_force::body_force)
-                        .before(laminar_viscosity),
-                    after_first.after(laminar_viscosity),
-                )
-                    .in_set(EvalSet::Forces),
-            );
-        });
+        let (before, after, sim) = step_around_the_pass(sim);
         let kernel = sim.world.resource::<Fluid>().kernel;
-        let (before, after) = (&snapshots[0], &snapshots[1]);
+        let (before, after) = (&before, &after);
         let s = &before.store;
         let eta2 = 0.01 * kernel.h() * kernel.h();
         let added = added(before, after);

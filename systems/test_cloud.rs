@@ -28,14 +28,15 @@ fn push(store: &ParticleStore, ghosts: &GhostParticles, snapshots: &mut Snapshot
 }
 
 /// Takes a snapshot in the first predictor evaluation (once), where it is scheduled in the
-/// [`Evaluation`] schedule.
-pub fn in_first_evaluation(
+/// [`Evaluation`] schedule: `in_first_evaluation::<0>` the first, `::<1>` one more after it
+/// (a pass's output against its input: one before the pass, one after).
+pub fn in_first_evaluation<const TAKEN: usize>(
     store: Res<ParticleStore>,
     ghosts: Res<GhostParticles>,
     clock: Res<SimClock>,
     mut snapshots: ResMut<Snapshots>,
 ) {
-    if clock.step == 0 && clock.stage == Stage::Predictor && snapshots.0.is_empty() {
+    if clock.step == 0 && clock.stage == Stage::Predictor && snapshots.0.len() == TAKEN {
         push(&store, &ghosts, &mut snapshots);
     }
 }

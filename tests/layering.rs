@@ -166,11 +166,7 @@ fn the_readmes_module_map_names_every_module() {
             }
             let named = map
                 .split(|c: char| c.is_whitespace() || ",:()".contains(c))
-                .any(|word| {
-                    word.trim_end_matches('/') == name.trim_end_matches(".rs")
-                        || word == name
-                        || word == format!("{name}/")
-                });
+                .any(|word| word == name || word == format!("{name}/"));
             if !named {
                 missing.push(format!("{dir}/{name}"));
             }

@@ -98,7 +98,7 @@ pub struct NeighbourGrid {
     pub ghost_start: Vec<u32>,
     /// Positions of the fluid particles when the grid was built (for the skin check).
     pub binned_pos: Vec<Point>,
-    /// Whether this step's gather rebuilt the grid (re-sorted the particles); the ghost set
+    /// Whether this step's search rebuilt the grid (re-sorted the particles); the ghost set
     /// and the neighbour lists are rebuilt with it, and kept otherwise.
     pub rebuilt: bool,
     /// Rebuilds since the start of the run.
@@ -108,7 +108,7 @@ pub struct NeighbourGrid {
     /// a system that moves particles further raises it in its plugin (APD raises it to its
     /// cap, or to infinity, a rebuild every step, when uncapped).
     pub jump_margin: Real,
-    /// No rebuild yet, or one requested: the next gather rebuilds.
+    /// No rebuild yet, or one requested: the next search rebuilds.
     stale: bool,
     /// The lists of each block of [`LIST_BLOCK`] slots.
     lists: Vec<ListBlock>,
@@ -181,7 +181,7 @@ impl NeighbourGrid {
     /// particles are flung far faster than the bulk (a jet at a roof impact: Case 2 at the
     /// paper's resolution has one at 13 m/s, 0.2 Δx per step, for a tenth of a second); the
     /// hysteresis keeps a short event from costing longer lists for the rest of the run.
-    /// Returns whether the cells changed (the next gather then rebuilds).
+    /// Returns whether the cells changed (the next search then rebuilds).
     pub fn fit_skin(&mut self, last_move: Real) -> bool {
         // An unbounded jump (uncapped shifting) is handled by rebuilding every step, not by
         // the skin.
@@ -201,7 +201,7 @@ impl NeighbourGrid {
         self.skin != before
     }
 
-    /// Makes the next gather rebuild the grid, the ghosts and the lists (for a state changed
+    /// Makes the next search rebuild the grid, the ghosts and the lists (for a state changed
     /// from outside the step, and for benchmarks of the rebuild).
     pub fn request_rebuild(&mut self) {
         self.stale = true;

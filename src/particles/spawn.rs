@@ -14,8 +14,8 @@ pub struct FluidLattice {
     pub pos: Vec<Point>,
     /// The rest density ρ₀, every particle's.
     pub density: Real,
-    /// Masses ρ₀ · Δx · Δz, so Σ mᵢ/ρ₀ is the fluid area exactly.
-    pub mass: Vec<Real>,
+    /// Every particle's mass ρ₀ · Δx · Δz, so Σ mᵢ/ρ₀ is the fluid area exactly.
+    pub mass: Real,
     /// Hydrostatic pressures.
     pub pressure: Vec<Real>,
     /// Horizontal and vertical lattice spacing: the nominal Δx adjusted so that a whole
@@ -45,6 +45,7 @@ impl FluidLattice {
         let left = -0.5 * l;
         let mut lattice = Self {
             density: rho0 as Real,
+            mass: rho0 as Real * sx as Real * sz as Real,
             spacing: Vec2::new(sx as Real, sz as Real),
             ..Self::default()
         };
@@ -65,7 +66,6 @@ impl FluidLattice {
                 let z = (k as f64 + 0.5) * sz;
                 let p = (rho0 * scene.scheme.gravity * tilt.cos() * (surface - z).max(0.0)) as Real;
                 lattice.pos.push(Point::new(x, z));
-                lattice.mass.push(lattice.density * sx as Real * sz as Real);
                 lattice.pressure.push(p);
             }
         }
@@ -124,7 +124,7 @@ pub fn spawn_fluid(world: &mut World, lattice: &FluidLattice) {
             Velocity(Vec2::ZERO),
             Density(lattice.density),
             Pressure(lattice.pressure[k]),
-            Mass(lattice.mass[k]),
+            Mass(lattice.mass),
             Phase::Interior,
         )
     }));

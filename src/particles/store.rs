@@ -111,10 +111,11 @@ impl ParticleStore {
         self.pos.is_empty()
     }
 
-    /// Moves the gathered state of every slot k (id, position, velocity, density, pressure,
-    /// mass, phase) to slot `dest[k]`, in place, following the permutation's cycles (no
-    /// memory beyond `dest`, which it consumes), and updates `slot_of_id`. The other fields
-    /// are rewritten by every step before they are read, and are left where they are.
+    /// Moves the gathered state of every slot k (id, position and step-start position,
+    /// velocity, density, pressure, mass, phase) to slot `dest[k]`, in place, following the
+    /// permutation's cycles (no memory beyond `dest`, which it consumes), and updates
+    /// `slot_of_id`. The other fields are rewritten by every step before they are read, and
+    /// are left where they are.
     pub fn permute(&mut self, dest: &mut [u32]) {
         let n = self.len();
         assert_eq!(dest.len(), n, "a destination slot per slot");
@@ -126,6 +127,7 @@ impl ParticleStore {
                 }
                 self.id.swap(i, j);
                 self.pos.swap(i, j);
+                self.start_pos.swap(i, j);
                 self.vel.swap(i, j);
                 self.rho.swap(i, j);
                 self.pressure.swap(i, j);

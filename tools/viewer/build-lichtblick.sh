@@ -16,11 +16,18 @@ export COREPACK_NPM_REGISTRY=https://registry.npmjs.org COREPACK_ENABLE_DOWNLOAD
 export ELECTRON_SKIP_BINARY_DOWNLOAD=1 PUPPETEER_SKIP_DOWNLOAD=1
 corepack enable
 if grep -q '^plugins:' .yarnrc.yml; then
+  # Drop the top-level `plugins:` key and its indented entries, wherever it stands.
   python3 - <<'PY'
-text = open(".yarnrc.yml").read()
-start = text.index("plugins:")
-end = text.index("yarnPath:")
-open(".yarnrc.yml", "w").write(text[:start] + text[end:])
+kept, skipping = [], False
+for line in open(".yarnrc.yml"):
+    if line.startswith("plugins:"):
+        skipping = True
+        continue
+    if skipping and (line.startswith((" ", "-")) or not line.strip()):
+        continue
+    skipping = False
+    kept.append(line)
+open(".yarnrc.yml", "w").write("".join(kept))
 PY
 fi
 assets=packages/suite-base/src/styles/assets

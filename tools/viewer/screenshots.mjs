@@ -62,7 +62,16 @@ const dir = serveDir(args.app, args.mcap, args.layout);
 const server = spawn("python3", [path.join(here, "serve.py"), dir, String(args.port)], {
   stdio: "inherit",
 });
-await new Promise((resolve) => setTimeout(resolve, 1000));
+// Wait for the server to answer (up to 10 s).
+for (let tries = 0; ; tries++) {
+  try {
+    await fetch(`http://127.0.0.1:${args.port}/index.html`);
+    break;
+  } catch (error) {
+    if (tries >= 100) throw new Error(`serve.py did not answer on port ${args.port}: ${error}`);
+    await new Promise((resolve) => setTimeout(resolve, 100));
+  }
+}
 const browser = await puppeteer.launch({
   executablePath: args.chromium,
   headless: true,

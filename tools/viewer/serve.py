@@ -31,11 +31,14 @@ class RangeHandler(http.server.SimpleHTTPRequestHandler):
         first, _, last = spec.split(",")[0].strip().partition("-")
         if unit.strip() != "bytes":
             return super().send_head()
-        if first == "":
-            start, end = max(0, size - int(last)), size - 1
-        else:
-            start = int(first)
-            end = min(int(last), size - 1) if last else size - 1
+        try:
+            if first == "":
+                start, end = max(0, size - int(last)), size - 1
+            else:
+                start = int(first)
+                end = min(int(last), size - 1) if last else size - 1
+        except ValueError:
+            start, end = size, -1  # unreadable: answered as unsatisfiable
         if start > end or start >= size:
             self.send_response(416)
             self.send_header("Content-Range", f"bytes */{size}")
