@@ -8,8 +8,8 @@ use crate::fluid::Fluid;
 use crate::math::Real;
 use crate::neighbours::NeighbourGrid;
 use crate::particles::{
-    FluidLattice, GhostParticles, LatticeSpacing, ParticleShifts, ParticleStore, SlotScratch,
-    clear_shifts, spawn_fluid, sync,
+    FluidLattice, GhostParticles, ParticleShifts, ParticleStore, SlotScratch, clear_shifts,
+    spawn_fluid, sync,
 };
 use crate::probe_topics::ProbeTopics;
 use crate::scene::Scene;
@@ -136,7 +136,7 @@ impl Simulation {
         world.insert_resource(ParticleShifts::default());
         world.insert_resource(SlotScratch::default());
         world.insert_resource(ProbeTopics::default());
-        world.insert_resource(LatticeSpacing(lattice.spacing));
+        world.insert_resource(lattice.spacing);
         // Resources are entities in bevy_ecs, each in a sparse set indexed by entity: one
         // spawned after the particles would cost 4 bytes per particle. Indices taken here
         // and freed to the allocator's shared list once the particles exist (more than its

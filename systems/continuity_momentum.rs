@@ -3,12 +3,17 @@
 //! * momentum, paper Eq. 6 with the masses: Duᵢ/Dt = −Σⱼ mⱼ (pᵢ/ρᵢ² + pⱼ/ρⱼ² + Πᵢⱼ) ∇ᵢWᵢⱼ
 //! * continuity, paper Eq. 7: Dρᵢ/Dt = ρᵢ Σⱼ (mⱼ/ρⱼ) (uᵢ − uⱼ)·∇ᵢWᵢⱼ
 //! * Monaghan artificial viscosity, Eqs. 8–9: Πᵢⱼ = −α μᵢⱼ (cᵢ + cⱼ)/(ρᵢ + ρⱼ) when
-//!   uᵢⱼ·rᵢⱼ < 0, with μᵢⱼ = h uᵢⱼ·rᵢⱼ / (rᵢⱼ² + θh²).
+//!   uᵢⱼ·rᵢⱼ < 0, with μᵢⱼ = h uᵢⱼ·rᵢⱼ / (rᵢⱼ² + θh²);
+//! * with `scheme.laminar_viscosity`, Morris et al.'s laminar term
+//!   (`systems/laminar_viscosity.rs`), from the same pairs and ∇ᵢWᵢⱼ.
 //!
 //! Each fluid pair is evaluated once for both particles (`NeighbourGrid::for_each_pair`).
 //! Neighbours are fluid particles and wall ghosts alike. Body forces are added afterwards, in
 //! `EvalSet::Forces`.
 
+use super::laminar_viscosity::{
+    LaminarViscosity, ViscousWalls, pair_factor as laminar_pair_factor,
+};
 use crate::fluid::Fluid;
 use crate::particles::{ParticleStore, Rates, SlotScratch};
 use crate::prelude::*;
@@ -208,6 +213,7 @@ pub fn continuity_momentum(
     mut store: ResMut<ParticleStore>,
     neighbourhood: Neighbourhood,
     viscosity: Res<Viscosity>,
+    laminar: Option<Res<LaminarViscosity>>,
     mut scratch: ResMut<SlotScratch>,
 ) {
     let Neighbourhood {
@@ -225,10 +231,52 @@ pub fn continuity_momentum(
     // Σⱼ (mⱼ/ρⱼ) uᵢⱼ·∇ᵢWᵢⱼ until the factor ρᵢ below.
     let (view, out) = store.split();
     out.rates.fill(Rates::default());
+    let sides = (fluid_sides, ghost_sides, &ghosts.source[..]);
+    // The laminar term, where the scene has it, in the same pair loop (it reads the same
+    // pairs and their ∇ᵢWᵢⱼ); without it the loop is compiled without the term.
+    match laminar {
+        None => pair_loop::<false>(&grid, view.pos, &ghosts.pos, out.rates, &k, sides, None),
+        Some(l) => {
+            let eta2 = 0.01 * k.h * k.h;
+            let term = (l.nu, eta2, l.walls == ViscousWalls::NoSlip);
+            pair_loop::<true>(
+                &grid,
+                view.pos,
+                &ghosts.pos,
+                out.rates,
+                &k,
+                sides,
+                Some(term),
+            );
+        }
+    }
+    out.rates
+        .par_iter_mut()
+        .zip(view.rho.par_iter())
+        .with_min_len(512)
+        .for_each(|(rates, rho)| rates.drho *= rho);
+}
+
+/// The fluid sides, the ghost sides and each ghost's source slot.
+type Sides<'a> = (&'a [Side], &'a [Side], &'a [u32]);
+
+/// Sums Eqs. 6–7 (and, with `LAMINAR`, the laminar term of `laminar`: ν, η², no-slip walls)
+/// over every listed pair into `rates`.
+fn pair_loop<const LAMINAR: bool>(
+    grid: &NeighbourGrid,
+    pos: &[Point],
+    ghost_pos: &[Point],
+    rates: &mut [Rates],
+    k: &Constants,
+    (fluid_sides, ghost_sides, source): Sides<'_>,
+    laminar: Option<(Real, Real, bool)>,
+) {
+    let k = *k;
+    let (nu, eta2, no_slip) = laminar.unwrap_or((0.0, 0.0, false));
     grid.for_each_pair(
-        view.pos,
-        &ghosts.pos,
-        out.rates,
+        pos,
+        ghost_pos,
+        rates,
         move |s_i, s_j, i, j, r_ij, r| {
             let (a, b) = (fluid_sides[i], fluid_sides[j]);
             let t = PairTerm::of(&k, a, b, r_ij, r);
@@ -236,19 +284,29 @@ pub fn continuity_momentum(
             s_j.acc += t.grad * (a.mass * t.momentum);
             s_i.drho += b.volume * t.continuity;
             s_j.drho += a.volume * t.continuity;
+            if LAMINAR {
+                let f = laminar_pair_factor(nu, a.rho, b.rho, r_ij.dot(t.grad), r * r, eta2);
+                let u_ij = a.vel - b.vel;
+                s_i.acc += u_ij * (b.mass * f);
+                s_j.acc -= u_ij * (a.mass * f);
+            }
         },
         move |s_i, i, j, r_ij, r| {
             let (a, b) = (fluid_sides[i], ghost_sides[j]);
             let t = PairTerm::of(&k, a, b, r_ij, r);
             s_i.acc -= t.grad * (b.mass * t.momentum);
             s_i.drho += b.volume * t.continuity;
+            if LAMINAR {
+                let f = laminar_pair_factor(nu, a.rho, b.rho, r_ij.dot(t.grad), r * r, eta2);
+                let u_g = if no_slip {
+                    -fluid_sides[source[j] as usize].vel
+                } else {
+                    b.vel
+                };
+                s_i.acc += (a.vel - u_g) * (b.mass * f);
+            }
         },
     );
-    out.rates
-        .par_iter_mut()
-        .zip(view.rho.par_iter())
-        .with_min_len(512)
-        .for_each(|(rates, rho)| rates.drho *= rho);
 }
 
 #[cfg(test)]

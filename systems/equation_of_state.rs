@@ -33,19 +33,19 @@ impl Plugin for TaitEquationOfStatePlugin {
 }
 
 /// Gives every spawned particle the density at which Eq. 4 holds its hydrostatic pressure,
-/// ρ = ρ₀ (1 + p/B)^(1/γ), and the mass ρ · Δx · Δz of its lattice cell (so Σ mᵢ/ρᵢ is the
-/// fluid's area exactly). Only before the first step (a plugin built into a running
+/// ρ = ρ₀ (1 + p/B)^(1/γ), and the mass of its lattice cell at that density
+/// ([`LatticeSpacing::mass_at`]). Only before the first step (a plugin built into a running
 /// simulation leaves its state alone); a restored checkpoint overwrites it.
 fn settle_spawned_lattice(world: &mut World) {
     if world.resource::<SimClock>().step > 0 || world.resource::<RunStatus>().initialised {
         return;
     }
     let eos = TaitEquationOfState::new(world.resource::<Fluid>());
-    let spacing = world.resource::<LatticeSpacing>().0;
+    let spacing = *world.resource::<LatticeSpacing>();
     let mut particles = world.query::<(&Pressure, &mut Density, &mut Mass)>();
     for (p, mut rho, mut mass) in particles.iter_mut(world) {
         rho.0 = eos.density_at_pressure(p.0);
-        mass.0 = rho.0 * spacing.x * spacing.y;
+        mass.0 = spacing.mass_at(rho.0);
     }
 }
 

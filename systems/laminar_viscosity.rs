@@ -2,7 +2,8 @@
 //!
 //! (Duᵢ/Dt)_ν = Σⱼ mⱼ ν (ρᵢ + ρⱼ)/(ρᵢ ρⱼ) · (rᵢⱼ·∇ᵢWᵢⱼ)/(rᵢⱼ² + η²) · uᵢⱼ,  η² = 0.01 h²,
 //!
-//! a discrete ν∇²u that needs only first derivatives of the kernel. Beside (or instead of)
+//! a discrete ν∇²u that needs only first derivatives of the kernel, summed in the rates'
+//! pair loop (`EvalSet::Rates`) when this block is present. Beside (or instead of)
 //! Monaghan's Π, which acts like ν ≈ αhc₀/8 (four thousand times water's at the paper's
 //! α = 0.06, c₀ = 40 m/s, h = 1.33 cm), this is the viscosity of the fluid itself:
 //! `scheme.laminar_viscosity: Some((nu: 1.0e-6))` for water at 20 °C.
@@ -13,7 +14,6 @@
 //! their source's velocity, the wall being at rest in the tank's frame, so the wall drags
 //! the fluid beside it (only this term sees it: the pressure and Π still use the mirror).
 
-use crate::particles::ParticleStore;
 use crate::prelude::*;
 use crate::scene::{Findings, SceneBlock, Section};
 
@@ -74,8 +74,10 @@ impl SceneBlock for LaminarViscositySpec {
     }
 }
 
-/// Adds the laminar viscous acceleration to the rates, after the body force; its settings
-/// become the pass's resource.
+/// Switches the laminar term on: its settings become a resource, which the rates' pair loop
+/// (`systems/continuity_momentum.rs`) reads and then sums the term in the same traversal as
+/// Eqs. 6–7, from the pair's ∇ᵢWᵢⱼ it has already formed (a pass of its own cost as much as
+/// the rates' whole pass).
 pub struct LaminarViscosityPlugin(pub LaminarViscosity);
 
 /// ν and the wall condition of the term, as a resource.
@@ -90,62 +92,22 @@ pub struct LaminarViscosity {
 impl Plugin for LaminarViscosityPlugin {
     fn build(&self, sim: &mut Simulation) {
         sim.insert_resource(self.0);
-        sim.add_systems(
-            Evaluation,
-            laminar_viscosity
-                .after(super::body_force::body_force)
-                .in_set(EvalSet::Forces),
-        );
     }
 }
 
-/// The pair's factor ν (ρᵢ + ρⱼ)/(ρᵢ ρⱼ) · r W′(r)/(r² + η²) (rᵢⱼ·∇ᵢWᵢⱼ = r W′(r)); particle i
-/// gains mⱼ times it times uᵢⱼ, particle j loses mᵢ times it times uᵢⱼ (the pair's forces
-/// cancel: momentum is conserved).
+/// The pair's factor ν (ρᵢ + ρⱼ)/(ρᵢ ρⱼ) · (rᵢⱼ·∇ᵢWᵢⱼ)/(rᵢⱼ² + η²), from `r_dot_grad` =
+/// rᵢⱼ·∇ᵢWᵢⱼ and `r2` = rᵢⱼ²: particle i gains mⱼ times it times uᵢⱼ, particle j loses mᵢ
+/// times it times uᵢⱼ (the pair's forces cancel: momentum is conserved).
 #[inline(always)]
-pub fn pair_factor(nu: Real, rho_i: Real, rho_j: Real, r: Real, dw_dr: Real, eta2: Real) -> Real {
-    nu * (rho_i + rho_j) / (rho_i * rho_j) * (r * dw_dr) / (r * r + eta2)
-}
-
-/// Adds (Duᵢ/Dt)_ν to every particle's acceleration; each fluid pair once.
-pub fn laminar_viscosity(
-    mut store: ResMut<ParticleStore>,
-    neighbourhood: Neighbourhood,
-    viscosity: Res<LaminarViscosity>,
-) {
-    let Neighbourhood {
-        grid,
-        ghosts,
-        fluid,
-    } = neighbourhood;
-    let (nu, no_slip) = (viscosity.nu, viscosity.walls == ViscousWalls::NoSlip);
-    let kernel = fluid.kernel;
-    let eta2 = 0.01 * kernel.h() * kernel.h();
-    let (view, out) = store.split();
-    let view = view.trimmed();
-    let (vel, rho, mass) = (view.vel, view.rho, view.mass);
-    let (ghost_vel, ghost_rho, ghost_mass, source) =
-        (&ghosts.vel, &ghosts.rho, &ghosts.mass, &ghosts.source);
-    grid.for_each_pair(
-        view.pos,
-        &ghosts.pos,
-        out.rates,
-        move |s_i, s_j, i, j, _, r| {
-            let f = pair_factor(nu, rho[i], rho[j], r, kernel.derivative(r), eta2);
-            let u_ij = vel[i] - vel[j];
-            s_i.acc += u_ij * (mass[j] * f);
-            s_j.acc -= u_ij * (mass[i] * f);
-        },
-        move |s_i, i, g, _, r| {
-            let f = pair_factor(nu, rho[i], ghost_rho[g], r, kernel.derivative(r), eta2);
-            let u_g = if no_slip {
-                -vel[source[g] as usize]
-            } else {
-                ghost_vel[g]
-            };
-            s_i.acc += (vel[i] - u_g) * (ghost_mass[g] * f);
-        },
-    );
+pub fn pair_factor(
+    nu: Real,
+    rho_i: Real,
+    rho_j: Real,
+    r_dot_grad: Real,
+    r2: Real,
+    eta2: Real,
+) -> Real {
+    nu * (rho_i + rho_j) / (rho_i * rho_j) * r_dot_grad / (r2 + eta2)
 }
 
 #[cfg(test)]
@@ -153,51 +115,63 @@ mod tests {
     use super::*;
     use crate::fluid::Fluid;
     use crate::systems::FreeSlipWallsPlugin;
+    use crate::systems::continuity_momentum::continuity_momentum;
     use crate::systems::test_cloud::{self, Snapshot, in_first_evaluation};
 
-    /// Runs `sim` one step; returns the store just before and just after the laminar pass
-    /// in its first evaluation.
-    fn step_around_the_pass(sim: Simulation) -> (Snapshot, Snapshot, Simulation) {
-        let (mut snapshots, sim) = test_cloud::first_step(sim, |sim| {
-            sim.add_systems(
-                Evaluation,
-                (
-                    in_first_evaluation::<0>
-                        .after(crate::systems::body_force::body_force)
-                        .before(laminar_viscosity),
-                    in_first_evaluation::<1>.after(laminar_viscosity),
-                )
-                    .in_set(EvalSet::Forces),
-            );
-        });
-        let after = snapshots.remove(1);
-        (snapshots.remove(0), after, sim)
-    }
-
-    /// The store just before and just after the laminar pass in the first evaluation, for a
-    /// scene with `overrides` and the velocity field `u(x, z)` (no displacement, so that
-    /// the lattice is regular), with or without the walls.
-    fn around_the_pass(
+    /// The store right after the rates' pass in the first evaluation, for the scene with
+    /// `overrides` and then `laminar`, with or without the walls, initialised and its state
+    /// set by `prepare`.
+    fn after_the_rates(
         overrides: &[&str],
+        laminar: Option<&str>,
         walls: bool,
-        u: impl Fn(Point) -> Vec2,
-    ) -> (Snapshot, Snapshot, Fluid) {
-        let scene = test_cloud::scene(overrides);
+        prepare: &impl Fn(&mut Simulation),
+    ) -> (Snapshot, Fluid) {
+        let mut all = overrides.to_vec();
+        all.extend(laminar);
+        let scene = test_cloud::scene(&all);
         let mut sim = Simulation::from_scene_with(&scene, |set| {
             if !walls {
                 set.disable::<FreeSlipWallsPlugin>();
             }
         });
-        sim.initialise().unwrap_or_else(|d| panic!("{d}"));
-        let mut q = sim.world.query::<(&Position, &mut Velocity)>();
-        for (p, mut v) in q.iter_mut(&mut sim.world) {
-            v.0 = u(p.0);
-        }
-        let (before, after, sim) = step_around_the_pass(sim);
-        (before, after, *sim.world.resource::<Fluid>())
+        prepare(&mut sim);
+        let (mut snapshots, sim) = test_cloud::first_step(sim, |sim| {
+            sim.add_systems(
+                Evaluation,
+                in_first_evaluation::<0>
+                    .after(continuity_momentum)
+                    .in_set(EvalSet::Rates),
+            );
+        });
+        (snapshots.remove(0), *sim.world.resource::<Fluid>())
     }
 
-    /// Each slot's viscous acceleration: what the pass added.
+    /// The rates' pass without and with the `laminar` block on the same state (the term is
+    /// what the second adds).
+    fn around_the_term(
+        overrides: &[&str],
+        laminar: &str,
+        walls: bool,
+        prepare: impl Fn(&mut Simulation),
+    ) -> (Snapshot, Snapshot, Fluid) {
+        let (before, fluid) = after_the_rates(overrides, None, walls, &prepare);
+        let (after, _) = after_the_rates(overrides, Some(laminar), walls, &prepare);
+        (before, after, fluid)
+    }
+
+    /// Initialises and sets every particle's velocity to `u(x, z)`.
+    fn velocities(u: impl Fn(Point) -> Vec2) -> impl Fn(&mut Simulation) {
+        move |sim: &mut Simulation| {
+            sim.initialise().unwrap_or_else(|d| panic!("{d}"));
+            let mut q = sim.world.query::<(&Position, &mut Velocity)>();
+            for (p, mut v) in q.iter_mut(&mut sim.world) {
+                v.0 = u(p.0);
+            }
+        }
+    }
+
+    /// Each slot's viscous acceleration: what the term added.
     fn added(before: &Snapshot, after: &Snapshot) -> Vec<Vec2> {
         before
             .store
@@ -216,10 +190,11 @@ mod tests {
         // z² evenly, so the sum is complete there too; the rows within a support of the
         // surface and of the side walls (where the mirror reverses uₓ) are left out.
         let a = 2.0;
-        let (before, after, fluid) = around_the_pass(
-            &["fluid.spacing=0.02", "scheme.time_step=2e-4", NU],
+        let (before, after, fluid) = around_the_term(
+            &["fluid.spacing=0.02", "scheme.time_step=2e-4"],
+            NU,
             true,
-            |p| Vec2::new((a * p.y * p.y) as Real, 0.0),
+            velocities(|p| Vec2::new((a * p.y * p.y) as Real, 0.0)),
         );
         let reach = wide(fluid.kernel.support());
         let exact = 2.0 * a * 1.0e-3;
@@ -242,13 +217,10 @@ mod tests {
     fn the_pass_is_the_brute_force_sum_and_conserves_momentum_without_walls() {
         // A displaced, moving, uneven cloud: the pass against Morris's sum over every other
         // particle; without walls the pair forces cancel.
-        let scene = test_cloud::scene(&[NU]);
-        let mut sim = Simulation::from_scene_with(&scene, |set| {
-            set.disable::<FreeSlipWallsPlugin>();
+        let (before, after, fluid) = around_the_term(&[], NU, false, |sim| {
+            test_cloud::perturb(sim, 0.2, 0.3, 0.5)
         });
-        test_cloud::perturb(&mut sim, 0.2, 0.3, 0.5);
-        let (before, after, sim) = step_around_the_pass(sim);
-        let kernel = sim.world.resource::<Fluid>().kernel;
+        let kernel = fluid.kernel;
         let (before, after) = (&before, &after);
         let s = &before.store;
         let eta2 = 0.01 * kernel.h() * kernel.h();
@@ -286,7 +258,7 @@ mod tests {
         let uniform = |_: Point| Vec2::new(0.1, 0.0);
         for (walls, drags) in [("FreeSlip", false), ("NoSlip", true)] {
             let spec = format!("scheme.laminar_viscosity=Some((nu: 1.0e-3, walls: {walls}))");
-            let (before, after, fluid) = around_the_pass(&[&spec], true, uniform);
+            let (before, after, fluid) = around_the_term(&[], &spec, true, velocities(uniform));
             let added = added(&before, &after);
             let reach = wide(fluid.kernel.support());
             // Away from the side walls, where either mirror turns the flow into the wall.

@@ -16,7 +16,7 @@
 //! | `equation_of_state.rs`   | [`TaitEquationOfStatePlugin`] | `EvalSet::EquationOfState`         | always             |
 //! | `continuity_momentum.rs` | [`ContinuityMomentumPlugin`] | `EvalSet::Rates`                    | always (Π with `viscosity`) |
 //! | `body_force.rs`          | [`BodyForcePlugin`]        | `EvalSet::Forces`                     | always             |
-//! | `laminar_viscosity.rs`   | [`LaminarViscosityPlugin`] | `EvalSet::Forces`                     | `laminar_viscosity` |
+//! | `laminar_viscosity.rs`   | [`LaminarViscosityPlugin`] | (in the rates' pair loop)            | `laminar_viscosity` |
 //! | `predictor_corrector.rs` | [`PredictorCorrectorPlugin`] | `StepSet::Predict`, `Correct`       | always             |
 //! | `free_surface.rs`        | [`FreeSurfacePlugin`]      | `StepSet::FreeSurface`                | `free_surface`     |
 //! | `density_correction.rs`  | [`ShepardFilterPlugin`]    | `StepSet::DensityCorrection`          | `density_correction` |

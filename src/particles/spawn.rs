@@ -14,14 +14,12 @@ pub struct FluidLattice {
     pub pos: Vec<Point>,
     /// The rest density ρ₀, every particle's.
     pub density: Real,
-    /// Every particle's mass ρ₀ · Δx · Δz, so Σ mᵢ/ρ₀ is the fluid area exactly.
-    pub mass: Real,
     /// Hydrostatic pressures.
     pub pressure: Vec<Real>,
     /// Horizontal and vertical lattice spacing: the nominal Δx adjusted so that a whole
     /// number of particles fills the body's width and height exactly (particle centres half a
     /// spacing from each wall).
-    pub spacing: Vec2,
+    pub spacing: LatticeSpacing,
 }
 
 impl FluidLattice {
@@ -45,8 +43,7 @@ impl FluidLattice {
         let left = -0.5 * l;
         let mut lattice = Self {
             density: rho0 as Real,
-            mass: rho0 as Real * sx as Real * sz as Real,
-            spacing: Vec2::new(sx as Real, sz as Real),
+            spacing: LatticeSpacing(Vec2::new(sx as Real, sz as Real)),
             ..Self::default()
         };
         for i in 0..nx {
@@ -96,8 +93,16 @@ fn initial_roll(scene: &Scene) -> f64 {
 }
 
 /// The spawned lattice's horizontal and vertical spacing: a particle's area is their product.
-#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
 pub struct LatticeSpacing(pub Vec2);
+
+impl LatticeSpacing {
+    /// The mass ρ · Δx · Δz of a lattice cell at density `rho` (so Σ mᵢ/ρᵢ is the fluid's
+    /// area exactly).
+    pub fn mass_at(&self, rho: Real) -> Real {
+        rho * self.0.x * self.0.y
+    }
+}
 
 /// Spawns one entity per lattice particle, with ids 0..N in lattice order (column by
 /// column), but in the order of the neighbour grid's cells (lattice order within a cell).
@@ -124,7 +129,7 @@ pub fn spawn_fluid(world: &mut World, lattice: &FluidLattice) {
             Velocity(Vec2::ZERO),
             Density(lattice.density),
             Pressure(lattice.pressure[k]),
-            Mass(lattice.mass),
+            Mass(lattice.spacing.mass_at(lattice.density)),
             Phase::Interior,
         )
     }));
