@@ -5,7 +5,11 @@
 //! * Monaghan artificial viscosity, Eqs. 8–9: Πᵢⱼ = −α μᵢⱼ (cᵢ + cⱼ)/(ρᵢ + ρⱼ) when
 //!   uᵢⱼ·rᵢⱼ < 0, with μᵢⱼ = h uᵢⱼ·rᵢⱼ / (rᵢⱼ² + θh²);
 //! * with `scheme.laminar_viscosity`, Morris et al.'s laminar term
-//!   (`systems/laminar_viscosity.rs`), from the same pairs and ∇ᵢWᵢⱼ.
+//!   (`systems/laminar_viscosity.rs`), from the same pairs and ∇ᵢWᵢⱼ;
+//! * with `scheme.riemann_solver`, the pair's pressure and continuity velocity from a
+//!   Riemann problem in place of the averages (`systems/riemann_solver.rs`, Zhang et al.
+//!   2017): −2 Σⱼ mⱼ P*/(ρᵢρⱼ) ∇ᵢWᵢⱼ and 2ρᵢ Σⱼ (mⱼ/ρⱼ)(uᵢ − u*)·∇ᵢWᵢⱼ, Π still added
+//!   where the scene has it.
 //!
 //! Each fluid pair is evaluated once for both particles (`NeighbourGrid::for_each_pair`).
 //! Neighbours are fluid particles and wall ghosts alike. Body forces are added afterwards, in
@@ -14,10 +18,12 @@
 use super::laminar_viscosity::{
     LaminarViscosity, ViscousWalls, pair_factor as laminar_pair_factor,
 };
+use super::riemann_solver::{RiemannContinuity, RiemannSolver, SurfacePairs};
 use crate::fluid::Fluid;
-use crate::particles::{ParticleStore, Rates, SlotScratch};
+use crate::particles::{ParticleStore, Phase, Rates, SlotScratch};
 use crate::prelude::*;
 use crate::scene::{Findings, SceneBlock, Section};
+use crate::tank::BodyForceField;
 use rayon::prelude::*;
 
 /// The pair loop of the right-hand side.
@@ -93,13 +99,17 @@ impl Plugin for ContinuityMomentumPlugin {
 }
 
 /// What one pair contributes, for both of its particles: ∇ᵢWᵢⱼ, the momentum factor
-/// pᵢ/ρᵢ² + pⱼ/ρⱼ² + Πᵢⱼ and the continuity factor uᵢⱼ·∇ᵢWᵢⱼ. Each particle weights them
-/// with the other's mass and volume.
+/// pᵢ/ρᵢ² + pⱼ/ρⱼ² + Πᵢⱼ and the continuity factor uᵢⱼ·∇ᵢWᵢⱼ (with the Riemann solver
+/// 2P*/(ρᵢρⱼ) + Πᵢⱼ, and per side 2(U_L − U*) eᵢⱼ·∇ᵢWᵢⱼ). Each particle weights them with
+/// the other's mass and volume.
 #[derive(Clone, Copy)]
 struct PairTerm {
     grad: Vec2,
     momentum: Real,
-    continuity: Real,
+    /// Particle i's continuity factor.
+    continuity_i: Real,
+    /// Particle j's (the same as i's without the Riemann solver's pressure jump).
+    continuity_j: Real,
 }
 
 /// What one side of a pair contributes, packed per particle before the pair loop, with
@@ -149,43 +159,94 @@ struct Constants {
     h: Real,
     theta_h2: Real,
     alpha: Real,
+    /// Read only by the Riemann-solver form.
+    riemann: RiemannSolver,
+    /// The body force at this instant, for the Riemann solver's dynamic pressure jump.
+    body_force: BodyForceField,
 }
 
 impl Constants {
-    fn new(fluid: &Fluid, viscosity: &Viscosity) -> Self {
+    fn new(
+        fluid: &Fluid,
+        viscosity: &Viscosity,
+        riemann: Option<&RiemannSolver>,
+        tank: &TankKinematics,
+    ) -> Self {
         let kernel = fluid.kernel;
         Self {
             kernel,
             h: kernel.h(),
             theta_h2: viscosity.theta * kernel.h() * kernel.h(),
             alpha: viscosity.alpha,
+            riemann: riemann.copied().unwrap_or(RiemannSolver {
+                limiter: 0.0,
+                continuity: RiemannContinuity::Plain,
+                surface_pairs: SurfacePairs::Dissipate,
+            }),
+            body_force: tank.body_force_field(fluid.gravity),
         }
     }
 }
 
-/// The acceleration of particle `i` of `a` by particle `j` of `b` (fluid or ghost) at
-/// separation rᵢⱼ = rᵢ − rⱼ, r = |rᵢⱼ|: −mⱼ (pᵢ/ρᵢ² + pⱼ/ρⱼ² + Πᵢⱼ) ∇ᵢWᵢⱼ, the momentum
-/// equation's pair term exactly as [`continuity_momentum`] sums it, for passes that need
-/// single pair forces (the wall loads, `wall_loads.rs`).
-#[allow(clippy::too_many_arguments)]
-pub fn pair_acceleration(
-    fluid: &Fluid,
-    viscosity: &Viscosity,
-    a: &crate::particles::FieldView<'_>,
-    i: usize,
-    b: &crate::particles::FieldView<'_>,
-    j: usize,
-    r_ij: Vec2,
-    r: Real,
-) -> Vec2 {
-    let (a, b) = (Side::of(a, i), Side::of(b, j));
-    let t = PairTerm::of(&Constants::new(fluid, viscosity), a, b, r_ij, r);
-    -t.grad * (b.mass * t.momentum)
+/// The momentum equation's pair term at one instant, exactly as [`continuity_momentum`]
+/// sums it, for passes that need single pair forces (the wall loads, `wall_loads.rs`).
+pub struct PairForces {
+    k: Constants,
+    riemann: bool,
+}
+
+impl PairForces {
+    /// The pair law of the scheme's Π and Riemann solver under the tank's body force now.
+    pub fn new(
+        fluid: &Fluid,
+        viscosity: &Viscosity,
+        riemann: Option<&RiemannSolver>,
+        tank: &TankKinematics,
+    ) -> Self {
+        Self {
+            k: Constants::new(fluid, viscosity, riemann, tank),
+            riemann: riemann.is_some(),
+        }
+    }
+
+    /// The acceleration of particle `i` of `a` by particle `j` of `b` (fluid or ghost) at
+    /// separation rᵢⱼ = rᵢ − rⱼ, r = |rᵢⱼ|: −mⱼ (pᵢ/ρᵢ² + pⱼ/ρⱼ² + Πᵢⱼ) ∇ᵢWᵢⱼ (with the
+    /// Riemann solver −mⱼ (2P*/(ρᵢρⱼ) + Πᵢⱼ) ∇ᵢWᵢⱼ).
+    pub fn acceleration(
+        &self,
+        a: &crate::particles::FieldView<'_>,
+        i: usize,
+        b: &crate::particles::FieldView<'_>,
+        j: usize,
+        r_ij: Vec2,
+        r: Real,
+    ) -> Vec2 {
+        let mid = a.pos[i] - wide2(r_ij) * 0.5;
+        let (a, b) = (Side::of(a, i), Side::of(b, j));
+        // Only the momentum term is read, which the density dissipation does not touch.
+        let t = if self.riemann {
+            PairTerm::of::<true>(&self.k, a, b, r_ij, r, mid, true)
+        } else {
+            PairTerm::of::<false>(&self.k, a, b, r_ij, r, mid, false)
+        };
+        -t.grad * (b.mass * t.momentum)
+    }
 }
 
 impl PairTerm {
+    /// The pair's terms, with the Riemann solver's P* and u* when `RIEMANN`; `mid`, the
+    /// pair's midpoint, and `dissipates`, whether u* takes its pressure jump, are read only
+    /// there.
     #[inline(always)]
-    fn of(k: &Constants, a: Side, b: Side, r_ij: Vec2, r: Real) -> Self {
+    fn of<const RIEMANN: bool>(
+        k: &Constants,
+        a: Side,
+        b: Side,
+        r_ij: Vec2,
+        r: Real,
+        mid: Point,
+        dissipates: bool,
+    ) -> Self {
         // Π's denominator uses r² as computed, not r·r after the square root: the loop
         // runs at the latency of its longest chain (docs/notes/performance-journal.md).
         let r2 = r_ij.length_squared();
@@ -198,10 +259,40 @@ impl PairTerm {
         // than the division (docs/notes/performance-journal.md, "Pair bodies by value").
         let pi_ij =
             -k.alpha * k.h * dot.min(0.0) * (a.c + b.c) / ((r2 + k.theta_h2) * (a.rho + b.rho));
-        Self {
-            grad,
-            momentum: a.pressure_term + b.pressure_term + pi_ij,
-            continuity: u_ij.dot(grad),
+        if RIEMANN {
+            // Along eᵢⱼ = −rᵢⱼ/r: U_L − U_R = −uᵢⱼ·rᵢⱼ/r, and eᵢⱼ·∇ᵢWᵢⱼ = −rᵢⱼ·∇ᵢWᵢⱼ/r ≥ 0.
+            let approach = -dot / r;
+            let grad_along = -r_ij.dot(grad) / r;
+            let (p_a, p_b) = (
+                a.pressure_term * a.rho * a.rho,
+                b.pressure_term * b.rho * b.rho,
+            );
+            let (rho_bar, c_bar) = (0.5 * (a.rho + b.rho), 0.5 * (a.c + b.c));
+            let s = &k.riemann;
+            let p_star = s.interface_pressure(p_a, p_b, rho_bar, c_bar, approach);
+            let body_force = || k.body_force.at(mid, Vec2::ZERO);
+            let jump = if dissipates {
+                s.pressure_jump(p_a, p_b, rho_bar, body_force, r_ij)
+            } else {
+                0.0
+            };
+            // Seen from j, the left state is j's: the same approach speed, the jump reversed.
+            let into_i = s.speed_into_interface(jump, rho_bar, c_bar, approach);
+            let into_j = s.speed_into_interface(-jump, rho_bar, c_bar, approach);
+            Self {
+                grad,
+                momentum: 2.0 * p_star / (a.rho * b.rho) + pi_ij,
+                continuity_i: 2.0 * into_i * grad_along,
+                continuity_j: 2.0 * into_j * grad_along,
+            }
+        } else {
+            let continuity = u_ij.dot(grad);
+            Self {
+                grad,
+                momentum: a.pressure_term + b.pressure_term + pi_ij,
+                continuity_i: continuity,
+                continuity_j: continuity,
+            }
         }
     }
 }
@@ -214,6 +305,8 @@ pub fn continuity_momentum(
     neighbourhood: Neighbourhood,
     viscosity: Res<Viscosity>,
     laminar: Option<Res<LaminarViscosity>>,
+    riemann: Option<Res<RiemannSolver>>,
+    tank: Res<TankKinematics>,
     mut scratch: ResMut<SlotScratch>,
 ) {
     let Neighbourhood {
@@ -221,7 +314,7 @@ pub fn continuity_momentum(
         ghosts,
         fluid,
     } = neighbourhood;
-    let k = Constants::new(&fluid, &viscosity);
+    let k = Constants::new(&fluid, &viscosity, riemann.as_deref(), &tank);
     // Both sets of packed sides, from the passes' shared scratch.
     let (fluid_sides, ghost_sides) = scratch.parts::<(Side, Side)>((store.len(), ghosts.len()));
     Side::pack(&store.fields(), fluid_sides);
@@ -231,26 +324,37 @@ pub fn continuity_momentum(
     // Σⱼ (mⱼ/ρⱼ) uᵢⱼ·∇ᵢWᵢⱼ until the factor ρᵢ below.
     let (view, out) = store.split();
     out.rates.fill(Rates::default());
+    // Which particles the Riemann solver's density dissipation leaves out (the free-surface
+    // particles, with `surface_pairs: Plain`).
+    let plain_at_surface = riemann
+        .as_deref()
+        .is_some_and(|r| r.surface_pairs == SurfacePairs::Plain);
+    let surface = SurfaceRule {
+        phase: &*out.phase,
+        plain_at_surface,
+    };
     let sides = (fluid_sides, ghost_sides, &ghosts.source[..]);
-    // The laminar term, where the scene has it, in the same pair loop (it reads the same
-    // pairs and their ∇ᵢWᵢⱼ); without it the loop is compiled without the term.
-    match laminar {
-        None => pair_loop::<false>(&grid, view.pos, &ghosts.pos, out.rates, &k, sides, None),
-        Some(l) => {
-            let eta2 = 0.01 * k.h * k.h;
-            let term = (l.nu, eta2, l.walls == ViscousWalls::NoSlip);
-            pair_loop::<true>(
-                &grid,
-                view.pos,
-                &ghosts.pos,
-                out.rates,
-                &k,
-                sides,
-                Some(term),
-            );
+    // The laminar term and the Riemann solver, where the scene has them, in the same pair
+    // loop (they read the same pairs and their ∇ᵢWᵢⱼ); the loop is compiled for each
+    // combination, without what the scene lacks.
+    let laminar = laminar.map(|l| (l.nu, 0.01 * k.h * k.h, l.walls == ViscousWalls::NoSlip));
+    let rates = out.rates;
+    let (pos, ghost_pos) = (view.pos, &ghosts.pos[..]);
+    match (laminar.is_some(), riemann.is_some()) {
+        (false, false) => {
+            pair_loop::<false, false>(&grid, pos, ghost_pos, rates, &k, sides, surface, None)
+        }
+        (true, false) => {
+            pair_loop::<true, false>(&grid, pos, ghost_pos, rates, &k, sides, surface, laminar)
+        }
+        (false, true) => {
+            pair_loop::<false, true>(&grid, pos, ghost_pos, rates, &k, sides, surface, None)
+        }
+        (true, true) => {
+            pair_loop::<true, true>(&grid, pos, ghost_pos, rates, &k, sides, surface, laminar)
         }
     }
-    out.rates
+    rates
         .par_iter_mut()
         .zip(view.rho.par_iter())
         .with_min_len(512)
@@ -260,15 +364,35 @@ pub fn continuity_momentum(
 /// The fluid sides, the ghost sides and each ghost's source slot.
 type Sides<'a> = (&'a [Side], &'a [Side], &'a [u32]);
 
-/// Sums Eqs. 6–7 (and, with `LAMINAR`, the laminar term of `laminar`: ν, η², no-slip walls)
+/// Where the Riemann solver's density dissipation acts: everywhere, or (`plain_at_surface`)
+/// only in pairs without a free-surface particle (a ghost counts as its source).
+#[derive(Clone, Copy)]
+struct SurfaceRule<'a> {
+    phase: &'a [Phase],
+    plain_at_surface: bool,
+}
+
+impl SurfaceRule<'_> {
+    /// Whether the pair of particles `i` and `j` takes the dissipation.
+    #[inline(always)]
+    fn dissipates(&self, i: usize, j: usize) -> bool {
+        !(self.plain_at_surface
+            && (self.phase[i] == Phase::FreeSurface || self.phase[j] == Phase::FreeSurface))
+    }
+}
+
+/// Sums Eqs. 6–7 (with `RIEMANN` in the Riemann solver's form, its density dissipation
+/// where `surface` says; with `LAMINAR` the laminar term of `laminar`: ν, η², no-slip walls)
 /// over every listed pair into `rates`.
-fn pair_loop<const LAMINAR: bool>(
+#[allow(clippy::too_many_arguments)]
+fn pair_loop<const LAMINAR: bool, const RIEMANN: bool>(
     grid: &NeighbourGrid,
     pos: &[Point],
     ghost_pos: &[Point],
     rates: &mut [Rates],
     k: &Constants,
     (fluid_sides, ghost_sides, source): Sides<'_>,
+    surface: SurfaceRule<'_>,
     laminar: Option<(Real, Real, bool)>,
 ) {
     let k = *k;
@@ -279,11 +403,13 @@ fn pair_loop<const LAMINAR: bool>(
         rates,
         move |s_i, s_j, i, j, r_ij, r| {
             let (a, b) = (fluid_sides[i], fluid_sides[j]);
-            let t = PairTerm::of(&k, a, b, r_ij, r);
+            let mid = pos[i] - wide2(r_ij) * 0.5;
+            let dissipates = RIEMANN && surface.dissipates(i, j);
+            let t = PairTerm::of::<RIEMANN>(&k, a, b, r_ij, r, mid, dissipates);
             s_i.acc -= t.grad * (b.mass * t.momentum);
             s_j.acc += t.grad * (a.mass * t.momentum);
-            s_i.drho += b.volume * t.continuity;
-            s_j.drho += a.volume * t.continuity;
+            s_i.drho += b.volume * t.continuity_i;
+            s_j.drho += a.volume * t.continuity_j;
             if LAMINAR {
                 let f = laminar_pair_factor(nu, a.rho, b.rho, r_ij.dot(t.grad), r * r, eta2);
                 let u_ij = a.vel - b.vel;
@@ -293,9 +419,11 @@ fn pair_loop<const LAMINAR: bool>(
         },
         move |s_i, i, j, r_ij, r| {
             let (a, b) = (fluid_sides[i], ghost_sides[j]);
-            let t = PairTerm::of(&k, a, b, r_ij, r);
+            let mid = pos[i] - wide2(r_ij) * 0.5;
+            let dissipates = RIEMANN && surface.dissipates(i, source[j] as usize);
+            let t = PairTerm::of::<RIEMANN>(&k, a, b, r_ij, r, mid, dissipates);
             s_i.acc -= t.grad * (b.mass * t.momentum);
-            s_i.drho += b.volume * t.continuity;
+            s_i.drho += b.volume * t.continuity_i;
             if LAMINAR {
                 let f = laminar_pair_factor(nu, a.rho, b.rho, r_ij.dot(t.grad), r * r, eta2);
                 let u_g = if no_slip {
@@ -316,9 +444,12 @@ mod tests {
     use crate::systems::test_cloud::{self, Snapshot, in_first_evaluation};
 
     /// The rates right after this pass, on a displaced, moving, uneven cloud with a strong
-    /// Π (α = 0.5, so that its share is well above round-off), with or without the walls.
-    fn rates(walls: bool) -> (Snapshot, Fluid, Viscosity) {
-        let scene = test_cloud::scene(&["scheme.viscosity=Some((alpha: 0.5, theta: 0.05))"]);
+    /// Π (α = 0.5, so that its share is well above round-off), with or without the walls,
+    /// with the scheme `overrides` on top.
+    fn rates(walls: bool, overrides: &[&str]) -> (Snapshot, Fluid, Viscosity) {
+        let mut all = vec!["scheme.viscosity=Some((alpha: 0.5, theta: 0.05))"];
+        all.extend(overrides);
+        let scene = test_cloud::scene(&all);
         let mut sim = Simulation::from_scene_with(&scene, |set| {
             if !walls {
                 set.disable::<FreeSlipWallsPlugin>();
@@ -338,13 +469,17 @@ mod tests {
         (snapshots.remove(0), fluid, viscosity)
     }
 
-    /// Eqs. 6–9 summed over every other particle and every ghost, from the formulas as the
-    /// paper writes them.
-    fn brute_force(s: &Snapshot, fluid: &Fluid, viscosity: &Viscosity) -> Vec<(Vec2, Real)> {
-        let kernel = fluid.kernel;
-        let h = kernel.h();
-        let neighbours = |i: usize| {
-            let fluid = (0..s.store.pos.len()).filter(move |&j| j != i).map(|j| {
+    /// Every other particle and every ghost of particle `i`: position, velocity, density,
+    /// mass, pressure, sound speed, and whether it (for a ghost: its source) is on the free
+    /// surface.
+    fn everyone_but(
+        s: &Snapshot,
+        i: usize,
+    ) -> impl Iterator<Item = (Point, Vec2, Real, Real, Real, Real, bool)> + '_ {
+        let surface = |k: usize| s.store.phase[k] == Phase::FreeSurface;
+        let fluid = (0..s.store.pos.len())
+            .filter(move |&j| j != i)
+            .map(move |j| {
                 (
                     s.store.pos[j],
                     s.store.vel[j],
@@ -352,21 +487,50 @@ mod tests {
                     s.store.mass[j],
                     s.store.pressure[j],
                     s.store.sound_speed[j],
+                    surface(j),
                 )
             });
-            let ghosts = (0..s.ghosts.pos.len()).map(|g| {
-                let (pos, vel, rho) = (s.ghosts.pos[g], s.ghosts.vel[g], s.ghosts.rho[g]);
-                (
-                    pos,
-                    vel,
-                    rho,
-                    s.ghosts.mass[g],
-                    s.ghosts.pressure[g],
-                    s.ghosts.sound_speed[g],
-                )
-            });
-            fluid.chain(ghosts)
-        };
+        let ghosts = (0..s.ghosts.pos.len()).map(move |g| {
+            let (pos, vel, rho) = (s.ghosts.pos[g], s.ghosts.vel[g], s.ghosts.rho[g]);
+            (
+                pos,
+                vel,
+                rho,
+                s.ghosts.mass[g],
+                s.ghosts.pressure[g],
+                s.ghosts.sound_speed[g],
+                surface(s.ghosts.source[g] as usize),
+            )
+        });
+        fluid.chain(ghosts)
+    }
+
+    /// Monaghan's Πᵢⱼ as Eqs. 8–9 write it: only for approaching pairs.
+    #[allow(clippy::too_many_arguments)]
+    fn monaghan_pi(
+        viscosity: &Viscosity,
+        h: Real,
+        u_ij: Vec2,
+        r_ij: Vec2,
+        c_i: Real,
+        c_j: Real,
+        rho_i: Real,
+        rho_j: Real,
+    ) -> Real {
+        if u_ij.dot(r_ij) < 0.0 {
+            let r2 = r_ij.length_squared();
+            let mu = h * u_ij.dot(r_ij) / (r2 + viscosity.theta * h * h);
+            -viscosity.alpha * mu * 0.5 * (c_i + c_j) / (0.5 * (rho_i + rho_j))
+        } else {
+            0.0
+        }
+    }
+
+    /// Eqs. 6–9 summed over every other particle and every ghost, from the formulas as the
+    /// paper writes them.
+    fn brute_force(s: &Snapshot, fluid: &Fluid, viscosity: &Viscosity) -> Vec<(Vec2, Real)> {
+        let kernel = fluid.kernel;
+        let h = kernel.h();
         (0..s.store.pos.len())
             .map(|i| {
                 let (rho_i, p_i, c_i, u_i) = (
@@ -376,7 +540,7 @@ mod tests {
                     s.store.vel[i],
                 );
                 let (mut acc, mut drho) = (Vec2::ZERO, 0.0);
-                for (pos, u_j, rho_j, m_j, p_j, c_j) in neighbours(i) {
+                for (pos, u_j, rho_j, m_j, p_j, c_j, _) in everyone_but(s, i) {
                     let r_ij = narrow2(s.store.pos[i] - pos);
                     let r = r_ij.length();
                     if r >= kernel.support() {
@@ -384,13 +548,7 @@ mod tests {
                     }
                     let grad = kernel.gradient(r_ij, r);
                     let u_ij = u_i - u_j;
-                    // Eqs. 8–9: Π only for approaching pairs.
-                    let pi = if u_ij.dot(r_ij) < 0.0 {
-                        let mu = h * u_ij.dot(r_ij) / (r * r + viscosity.theta * h * h);
-                        -viscosity.alpha * mu * 0.5 * (c_i + c_j) / (0.5 * (rho_i + rho_j))
-                    } else {
-                        0.0
-                    };
+                    let pi = monaghan_pi(viscosity, h, u_ij, r_ij, c_i, c_j, rho_i, rho_j);
                     acc -= grad * (m_j * (p_i / (rho_i * rho_i) + p_j / (rho_j * rho_j) + pi));
                     drho += rho_i * m_j / rho_j * u_ij.dot(grad);
                 }
@@ -401,9 +559,73 @@ mod tests {
 
     #[test]
     fn the_rates_equal_eqs_6_to_9_summed_over_every_pair() {
-        let (s, fluid, viscosity) = rates(true);
+        let (s, fluid, viscosity) = rates(true, &[]);
         assert!(!s.ghosts.pos.is_empty());
         let exact = brute_force(&s, &fluid, &viscosity);
+        assert_rates_match(&s, &exact);
+    }
+
+    /// Zhang, Hu & Adams 2017 (Eqs. 10–15) summed over every other particle and every ghost
+    /// in their vector form (u* with its tangential part), the limiter η = `limiter`, Π
+    /// added as the paper writes it; with `body_force`, the pressure jump of u* less
+    /// ρ̄ f·rᵢⱼ; with `plain_at_surface`, none in pairs with a free-surface particle.
+    fn brute_force_riemann(
+        s: &Snapshot,
+        fluid: &Fluid,
+        viscosity: &Viscosity,
+        limiter: Real,
+        body_force: Option<Vec2>,
+        plain_at_surface: bool,
+    ) -> Vec<(Vec2, Real)> {
+        let kernel = fluid.kernel;
+        (0..s.store.pos.len())
+            .map(|i| {
+                let (rho_i, p_i, c_i, u_i) = (
+                    s.store.rho[i],
+                    s.store.pressure[i],
+                    s.store.sound_speed[i],
+                    s.store.vel[i],
+                );
+                let (mut acc, mut drho) = (Vec2::ZERO, 0.0);
+                let surface_i = s.store.phase[i] == Phase::FreeSurface;
+                for (pos, u_j, rho_j, m_j, p_j, c_j, surface_j) in everyone_but(s, i) {
+                    let r_ij = narrow2(s.store.pos[i] - pos);
+                    let r = r_ij.length();
+                    if r >= kernel.support() {
+                        continue;
+                    }
+                    let grad = kernel.gradient(r_ij, r);
+                    let e = -r_ij / r;
+                    let (u_l, u_r) = (u_i.dot(e), u_j.dot(e));
+                    let (rho_bar, c_bar) = (0.5 * (rho_i + rho_j), 0.5 * (c_i + c_j));
+                    let beta = (limiter * (u_l - u_r).max(0.0)).min(c_bar);
+                    let p_star = 0.5 * (p_i + p_j) + 0.5 * beta * rho_bar * (u_l - u_r);
+                    let hydrostatic = body_force.map_or(0.0, |f| rho_bar * f.dot(r_ij));
+                    let plain = plain_at_surface && (surface_i || surface_j);
+                    let jump = if plain { 0.0 } else { p_i - p_j - hydrostatic };
+                    let u_star_normal = 0.5 * (u_l + u_r) + 0.5 * jump / (rho_bar * c_bar);
+                    let mean = 0.5 * (u_i + u_j);
+                    let u_star = e * u_star_normal + (mean - e * mean.dot(e));
+                    let pi = monaghan_pi(
+                        viscosity,
+                        kernel.h(),
+                        u_i - u_j,
+                        r_ij,
+                        c_i,
+                        c_j,
+                        rho_i,
+                        rho_j,
+                    );
+                    acc -= grad * (m_j * (2.0 * p_star / (rho_i * rho_j) + pi));
+                    drho += 2.0 * rho_i * m_j / rho_j * (u_i - u_star).dot(grad);
+                }
+                (acc, drho)
+            })
+            .collect()
+    }
+
+    /// `rates` against `exact` particle by particle, to 1e-9 of the largest of each.
+    fn assert_rates_match(s: &Snapshot, exact: &[(Vec2, Real)]) {
         let acc_scale = exact.iter().fold(0.0, |m: Real, e| m.max(e.0.length()));
         let drho_scale = exact.iter().fold(0.0, |m: Real, e| m.max(e.1.abs()));
         assert!(
@@ -425,25 +647,59 @@ mod tests {
     }
 
     #[test]
+    fn the_riemann_rates_equal_zhang_et_al_summed_over_every_pair() {
+        let full = "scheme.riemann_solver=Some((limiter: 3.0, continuity: Interface, \
+                    surface_pairs: Dissipate))";
+        let (s, fluid, viscosity) = rates(true, &[full]);
+        let exact = brute_force_riemann(&s, &fluid, &viscosity, 3.0, None, false);
+        assert_rates_match(&s, &exact);
+        // And they differ from the paper's form by far more than the tolerance.
+        let paper = brute_force(&s, &fluid, &viscosity);
+        let moved = paper
+            .iter()
+            .zip(&exact)
+            .fold(0.0, |m: Real, (p, e)| m.max((p.1 - e.1).abs()));
+        assert!(moved > 1e-3, "{moved}");
+        // The defaults: the dynamic jump (in a tank at rest under gravity alone), none in
+        // the pairs with a free-surface particle.
+        let (s, ..) = rates(true, &["scheme.riemann_solver=Some((limiter: 3.0))"]);
+        let surface = s.store.phase.iter().filter(|p| **p == Phase::FreeSurface);
+        assert!(surface.count() > 3);
+        let gravity = Some(Vec2::new(0.0, -fluid.gravity));
+        let exact = brute_force_riemann(&s, &fluid, &viscosity, 3.0, gravity, true);
+        assert_rates_match(&s, &exact);
+        let everywhere = brute_force_riemann(&s, &fluid, &viscosity, 3.0, gravity, false);
+        assert!(
+            exact
+                .iter()
+                .zip(&everywhere)
+                .any(|(a, b)| (a.1 - b.1).abs() > 1e-3)
+        );
+    }
+
+    #[test]
     fn the_pair_forces_conserve_momentum_and_angular_momentum() {
-        let (s, ..) = rates(false);
-        let (mut momentum, mut angular, mut scale, mut angular_scale) = (Vec2::ZERO, 0.0, 0.0, 0.0);
-        for (i, rates) in s.store.rates.iter().enumerate() {
-            let force = rates.acc * s.store.mass[i];
-            let r = narrow2(s.store.pos[i]);
-            momentum += force;
-            angular += r.perp_dot(force);
-            scale += force.length();
-            angular_scale += r.length() * force.length();
+        for scheme in [&[][..], &["scheme.riemann_solver=Some((limiter: 3.0))"][..]] {
+            let (s, ..) = rates(false, scheme);
+            let (mut momentum, mut angular, mut scale, mut angular_scale) =
+                (Vec2::ZERO, 0.0, 0.0, 0.0);
+            for (i, rates) in s.store.rates.iter().enumerate() {
+                let force = rates.acc * s.store.mass[i];
+                let r = narrow2(s.store.pos[i]);
+                momentum += force;
+                angular += r.perp_dot(force);
+                scale += force.length();
+                angular_scale += r.length() * force.length();
+            }
+            assert!(scale > 0.0);
+            assert!(
+                momentum.length() < 1e-12 * scale,
+                "{momentum} against {scale}"
+            );
+            assert!(
+                angular.abs() < 1e-12 * angular_scale,
+                "{angular} against {angular_scale}"
+            );
         }
-        assert!(scale > 0.0);
-        assert!(
-            momentum.length() < 1e-12 * scale,
-            "{momentum} against {scale}"
-        );
-        assert!(
-            angular.abs() < 1e-12 * angular_scale,
-            "{angular} against {angular_scale}"
-        );
     }
 }

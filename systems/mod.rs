@@ -17,6 +17,7 @@
 //! | `continuity_momentum.rs` | [`ContinuityMomentumPlugin`] | `EvalSet::Rates`                    | always (Π with `viscosity`) |
 //! | `body_force.rs`          | [`BodyForcePlugin`]        | `EvalSet::Forces`                     | always             |
 //! | `laminar_viscosity.rs`   | [`LaminarViscosityPlugin`] | (in the rates' pair loop)            | `laminar_viscosity` |
+//! | `riemann_solver.rs`      | [`RiemannSolverPlugin`]    | (in the rates' pair loop)             | `riemann_solver`   |
 //! | `predictor_corrector.rs` | [`PredictorCorrectorPlugin`] | `StepSet::Predict`, `Correct`       | always             |
 //! | `free_surface.rs`        | [`FreeSurfacePlugin`]      | `StepSet::FreeSurface`                | `free_surface`     |
 //! | `density_correction.rs`  | [`ShepardFilterPlugin`]    | `StepSet::DensityCorrection`          | `density_correction` |
@@ -40,6 +41,7 @@ pub mod laminar_viscosity;
 pub mod neighbour_grid;
 pub mod predictor_corrector;
 pub mod pressure_sensors;
+pub mod riemann_solver;
 pub mod tank_motion;
 #[cfg(test)]
 pub mod test_cloud;
@@ -59,6 +61,7 @@ pub use laminar_viscosity::LaminarViscosityPlugin;
 pub use neighbour_grid::NeighbourGridPlugin;
 pub use predictor_corrector::PredictorCorrectorPlugin;
 pub use pressure_sensors::PressureSensorsPlugin;
+pub use riemann_solver::RiemannSolverPlugin;
 pub use tank_motion::{RigidMotion, TankMotionPlugin};
 pub use vxsph::VxsphPlugin;
 pub use wall_loads::WallLoadsPlugin;
@@ -77,6 +80,7 @@ pub fn stock_blocks() -> Vec<BlockEntry> {
         BlockEntry::of::<free_surface::FreeSurfaceDetection>(),
         BlockEntry::of::<density_diffusion::DensityDiffusionSpec>(),
         BlockEntry::of::<laminar_viscosity::LaminarViscositySpec>(),
+        BlockEntry::of::<riemann_solver::RiemannSolverSpec>(),
         BlockEntry::of::<density_correction::DensityCorrection>(),
         BlockEntry::of::<vxsph::VxsphSpec>(),
         BlockEntry::of::<apd::Shifting>(),

@@ -4,7 +4,7 @@
 //! The walls act on the fluid only through their ghosts, so the fluid's load on the tank is
 //! minus the ghosts' pair forces on the fluid: F = −Σᵢ Σ_g mᵢ aᵢ_g, with aᵢ_g the momentum
 //! equation's pair term between fluid particle i and ghost g
-//! ([`pair_acceleration`]: pressure and Π,
+//! ([`PairForces`]: pressure and Π, or the Riemann solver's P* and Π,
 //! the same term the rates sum). It is taken in the corrector's evaluation, whose rates
 //! advance the step, so that the momentum balance of the fluid,
 //! Σ mᵢ (uᵢⁿ⁺¹ − uᵢⁿ)/Δt = −F + Σ mᵢ fᵢ, holds to round-off (with no correction moving the
@@ -18,7 +18,8 @@
 //! `left`, `right`, `bottom` and `roof`. At rest they are the hydrostatic thrusts: the
 //! bottom carries the fluid's weight.
 
-use super::continuity_momentum::{Viscosity, pair_acceleration};
+use super::continuity_momentum::{PairForces, Viscosity};
+use super::riemann_solver::RiemannSolver;
 use crate::fluid::Fluid;
 use crate::particles::{GhostParticles, ParticleStore};
 use crate::prelude::*;
@@ -135,8 +136,7 @@ pub fn loads(
     store: &ParticleStore,
     ghosts: &GhostParticles,
     grid: &NeighbourGrid,
-    fluid: &Fluid,
-    viscosity: &Viscosity,
+    forces: &PairForces,
     kinematics: &TankKinematics,
     tank: &Tank,
 ) -> WallLoads {
@@ -147,7 +147,7 @@ pub fn loads(
         let p = store.pos[i];
         let m = wide(store.mass[i]);
         grid.for_each_ghost_neighbour(i, p, &ghosts.pos, |g, r_ij, r| {
-            let a = pair_acceleration(fluid, viscosity, &fluid_view, i, &ghost_view, g, r_ij, r);
+            let a = forces.acceleration(&fluid_view, i, &ghost_view, g, r_ij, r);
             let f = -m * wide2(a);
             out.force += f;
             let arm = p - kinematics.pivot;
@@ -181,6 +181,7 @@ pub fn measure_loads(
     grid: Res<NeighbourGrid>,
     fluid: Res<Fluid>,
     viscosity: Res<Viscosity>,
+    riemann: Option<Res<RiemannSolver>>,
     kinematics: Res<TankKinematics>,
     tank: Res<Tank>,
     mut out: ResMut<WallLoads>,
@@ -189,8 +190,7 @@ pub fn measure_loads(
         &store,
         &ghosts,
         &grid,
-        &fluid,
-        &viscosity,
+        &PairForces::new(&fluid, &viscosity, riemann.as_deref(), &kinematics),
         &kinematics,
         &tank,
     );
