@@ -258,16 +258,25 @@ impl PairTerm {
         // approaches is a coin toss in a moving flow, and a mispredicted branch costs more
         // than the division (docs/notes/performance-journal.md, "Pair bodies by value").
         let pi_ij =
-            -k.alpha * k.h * dot.min(0.0) * (a.c + b.c) / ((r2 + k.theta_h2) * (a.rho + b.rho));
+            || -k.alpha * k.h * dot.min(0.0) * (a.c + b.c) / ((r2 + k.theta_h2) * (a.rho + b.rho));
         if RIEMANN {
+            let (rho_bar, c_bar) = (0.5 * (a.rho + b.rho), 0.5 * (a.c + b.c));
+            // One division for 1/r², 1/(ρ̄c̄) and 1/(ρᵢρⱼ), off the square root's chain: the
+            // loop runs at the latency of its longest chain.
+            let (impedance, rho_rho) = (rho_bar * c_bar, a.rho * b.rho);
+            let inv = 1.0 / (r2 * impedance * rho_rho);
+            let (inv_r2, inv_impedance, inv_rho_rho) = (
+                inv * impedance * rho_rho,
+                inv * r2 * rho_rho,
+                inv * r2 * impedance,
+            );
             // Along eᵢⱼ = −rᵢⱼ/r: U_L − U_R = −uᵢⱼ·rᵢⱼ/r, and eᵢⱼ·∇ᵢWᵢⱼ = −rᵢⱼ·∇ᵢWᵢⱼ/r ≥ 0.
-            let approach = -dot / r;
-            let grad_along = -r_ij.dot(grad) / r;
+            let approach = -dot * r * inv_r2;
+            let grad_along = -r_ij.dot(grad) * r * inv_r2;
             let (p_a, p_b) = (
                 a.pressure_term * a.rho * a.rho,
                 b.pressure_term * b.rho * b.rho,
             );
-            let (rho_bar, c_bar) = (0.5 * (a.rho + b.rho), 0.5 * (a.c + b.c));
             let s = &k.riemann;
             let p_star = s.interface_pressure(p_a, p_b, rho_bar, c_bar, approach);
             let body_force = || k.body_force.at(mid, Vec2::ZERO);
@@ -276,20 +285,24 @@ impl PairTerm {
             } else {
                 0.0
             };
-            // Seen from j, the left state is j's: the same approach speed, the jump reversed.
-            let into_i = s.speed_into_interface(jump, rho_bar, c_bar, approach);
-            let into_j = s.speed_into_interface(-jump, rho_bar, c_bar, approach);
+            // 2(U_L − U*) eᵢⱼ·∇ᵢWᵢⱼ = uᵢⱼ·∇ᵢWᵢⱼ ∓ 2 (jump velocity) eᵢⱼ·∇ᵢWᵢⱼ: seen from j the
+            // left state is j's, the approach speed the same and the jump reversed.
+            let dissipation = 2.0 * s.jump_velocity(jump, inv_impedance) * grad_along;
+            let continuity = u_ij.dot(grad);
+            // Π only where the scene keeps it (the low-dissipation scheme does not): its
+            // division is the one the paper's loop cannot avoid.
+            let pi_ij = if k.alpha > 0.0 { pi_ij() } else { 0.0 };
             Self {
                 grad,
-                momentum: 2.0 * p_star / (a.rho * b.rho) + pi_ij,
-                continuity_i: 2.0 * into_i * grad_along,
-                continuity_j: 2.0 * into_j * grad_along,
+                momentum: 2.0 * p_star * inv_rho_rho + pi_ij,
+                continuity_i: continuity - dissipation,
+                continuity_j: continuity + dissipation,
             }
         } else {
             let continuity = u_ij.dot(grad);
             Self {
                 grad,
-                momentum: a.pressure_term + b.pressure_term + pi_ij,
+                momentum: a.pressure_term + b.pressure_term + pi_ij(),
                 continuity_i: continuity,
                 continuity_j: continuity,
             }

@@ -147,22 +147,14 @@ impl RiemannSolver {
         0.5 * (p_i + p_j) + 0.5 * beta * rho_bar * approach
     }
 
-    /// U_L − U*: the left state's speed into the interface, from U_L − U_R and the
-    /// pressure jump `jump` (pᵢ − pⱼ, less its hydrostatic part for
-    /// [`RiemannContinuity::Dynamic`]; none for [`RiemannContinuity::Plain`]).
+    /// The pressure jump's share of U* = ½(U_L + U_R) + ½ Δp/(ρ̄c̄), from the jump `jump`
+    /// (pᵢ − pⱼ, less its hydrostatic part for [`RiemannContinuity::Dynamic`]) and
+    /// 1/(ρ̄c̄); zero for [`RiemannContinuity::Plain`].
     #[inline(always)]
-    pub fn speed_into_interface(
-        &self,
-        jump: Real,
-        rho_bar: Real,
-        c_bar: Real,
-        approach: Real,
-    ) -> Real {
+    pub fn jump_velocity(&self, jump: Real, inv_impedance: Real) -> Real {
         match self.continuity {
-            RiemannContinuity::Interface | RiemannContinuity::Dynamic => {
-                0.5 * approach - 0.5 * jump / (rho_bar * c_bar)
-            }
-            RiemannContinuity::Plain => 0.5 * approach,
+            RiemannContinuity::Interface | RiemannContinuity::Dynamic => 0.5 * jump * inv_impedance,
+            RiemannContinuity::Plain => 0.0,
         }
     }
 
@@ -225,7 +217,7 @@ mod tests {
         };
         let (p_l, p_r, u_l, u_r, rho, c) = (250.0, 90.0, 0.7, 0.2, 1002.0, 40.5);
         let p_star = s.interface_pressure(p_l, p_r, rho, c, u_l - u_r);
-        let u_star = u_l - s.speed_into_interface(p_l - p_r, rho, c, u_l - u_r);
+        let u_star = 0.5 * (u_l + u_r) + s.jump_velocity(p_l - p_r, 1.0 / (rho * c));
         assert!((p_star - p_l + rho * c * (u_star - u_l)).abs() < 1e-9);
         assert!((p_star - p_r - rho * c * (u_star - u_r)).abs() < 1e-9);
     }
@@ -236,8 +228,8 @@ mod tests {
             continuity: RiemannContinuity::Plain,
             ..SOLVER
         };
-        assert_eq!(plain.speed_into_interface(500.0, 1000.0, 40.0, 0.3), 0.15);
-        assert!(SOLVER.speed_into_interface(500.0, 1000.0, 40.0, 0.3) < 0.15);
+        assert_eq!(plain.jump_velocity(500.0, 1.0 / 40000.0), 0.0);
+        assert_eq!(SOLVER.jump_velocity(500.0, 1.0 / 40000.0), 0.00625);
     }
 
     /// The dynamic jump of a hydrostatic column, p = ρg(D − z), is zero; the full one is

@@ -111,6 +111,27 @@ mod tests {
     }
 
     #[test]
+    fn the_low_dissipation_scheme_file_fits_every_shipped_scene() {
+        let scheme = super::super::SchemeFile::parse(
+            include_str!("../../scenes/schemes/low_dissipation.ron"),
+            "scenes/schemes/low_dissipation.ron",
+        )
+        .unwrap();
+        for (name, text) in super::BUNDLED {
+            let own = super::super::load_str(text, name, &[]).unwrap().scene;
+            let low = super::super::load_str_with_scheme(text, name, Some(&scheme), &[])
+                .unwrap_or_else(|e| panic!("{name}: {e}"))
+                .scene;
+            let blocks = &low.scheme.blocks;
+            assert!(blocks.contains("riemann_solver"), "{name}");
+            assert!(!blocks.contains("viscosity"), "{name}");
+            assert!(!blocks.contains("density_correction"), "{name}");
+            assert_eq!(low.scheme.time_step, own.scheme.time_step, "{name}");
+            assert_eq!(low.scheme.sound_speed, own.scheme.sound_speed, "{name}");
+        }
+    }
+
+    #[test]
     fn every_shipped_scene_loads_and_matches_its_file() {
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
         let mut on_disk: Vec<String> = std::fs::read_dir(&dir)

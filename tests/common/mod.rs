@@ -1,6 +1,8 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+pub mod quick_suite;
+
 use slosh_ecs::prelude::*;
 use slosh_ecs::scene::{self, Scene};
 use std::path::{Path, PathBuf};

@@ -6,7 +6,7 @@ use super::{at_spacing, pairs, steps_per_sample};
 use crate::particles::ParticleStore;
 use crate::plot::{Figure, Panel, Series};
 use crate::scene::{FluidBody, Scene, bundled};
-use crate::systems::apd::ApdVelocity;
+use crate::systems::apd::{ApdVelocity, Shifting, ShiftingPass};
 use crate::tank::Tank;
 use crate::validation::measure::surface_level;
 use crate::validation::signal::mean;
@@ -77,30 +77,68 @@ pub(crate) struct LocalAgainstGlobal {
     pub global: LevelHistory,
 }
 
-/// Runs both dam breaks.
-pub(crate) fn local_against_global(spacing: f64, end: f64) -> LocalAgainstGlobal {
+/// The bundled dam break (under the validation's scheme file, if one is set) at `spacing`,
+/// and its initial area over the tank width [m].
+fn dam_break(spacing: f64) -> (Scene, f64) {
     let mut scene = bundled("dam_break.ron", &[]);
     at_spacing(&mut scene, spacing);
     let FluidBody::Column { width, height } = scene.fluid.body else {
         unreachable!("a column")
     };
+    let expected = width * height / scene.tank.length;
+    (scene, expected)
+}
+
+/// Runs both dam breaks.
+pub(crate) fn local_against_global(spacing: f64, end: f64) -> LocalAgainstGlobal {
+    let (scene, expected) = dam_break(spacing);
+    // A scheme without APD (the low-dissipation one) gets the stock block for this
+    // comparison of APD's two coefficients, which is what it measures.
+    let shifting = scene.get::<Shifting>().copied().unwrap_or(Shifting {
+        velocity: ApdVelocity::Local,
+        beta: 1.0,
+        max_shift: 0.05,
+        pass: ShiftingPass::AfterVxsph,
+    });
     let with = |velocity: ApdVelocity, beta: f64| {
         let mut s = scene.clone();
-        let shifting = s
-            .get_mut::<crate::systems::apd::Shifting>()
-            .expect("the dam break shifts");
-        shifting.velocity = velocity;
-        shifting.beta = beta;
+        s.set(Some(Shifting {
+            velocity,
+            beta,
+            ..shifting
+        }));
         history(&s, end)
     };
-    // Eq. 11 needs no β (the scenes' 1); Eq. 10's global form takes β in 0.01–0.05.
-    let local = with(ApdVelocity::Local, 1.0);
+    // Eq. 11 needs no β (the scenes' 1; a scheme file's own local β is kept); Eq. 10's
+    // global form takes β in 0.01–0.05.
+    let local_beta = match shifting.velocity {
+        ApdVelocity::Local => shifting.beta,
+        ApdVelocity::Global => 1.0,
+    };
+    let local = with(ApdVelocity::Local, local_beta);
     let global = with(ApdVelocity::Global, GLOBAL_BETA);
     LocalAgainstGlobal {
-        expected: width * height / scene.tank.length,
+        expected,
         scene,
         local,
         global,
+    }
+}
+
+/// The tolerance on the settled level's error [%] at `level`, and why.
+fn level_tolerance(level: Level, spacing: f64, expected: f64) -> (f64, String) {
+    match level {
+        Level::Full => (0.2, "the issue's target at Δx = 0.01 m".to_string()),
+        Level::Quick => {
+            let tolerance = 100.0 * 0.25 * spacing / expected;
+            (
+                tolerance,
+                format!(
+                    "a surface read off particle centres is good to about Δx/4 \
+                     ({tolerance:.1} % of the level at Δx = {spacing} m)"
+                ),
+            )
+        }
     }
 }
 
@@ -109,6 +147,10 @@ pub fn run(level: Level) -> CaseRun {
         Level::Quick => (0.025, 8.0),
         Level::Full => (0.01, 25.0),
     };
+    let (scene, expected) = dam_break(spacing);
+    if scene.get::<Shifting>().is_none() {
+        return without_shifting(&scene, expected, level, end);
+    }
     let LocalAgainstGlobal {
         scene: base,
         expected,
@@ -116,23 +158,14 @@ pub fn run(level: Level) -> CaseRun {
         global,
     } = local_against_global(spacing, end);
     let err = |h: &LevelHistory| 100.0 * (h.settled() / expected - 1.0);
-    let local_tolerance = match level {
-        Level::Full => 0.2,
-        Level::Quick => 100.0 * 0.25 * spacing / expected,
-    };
+    let (local_tolerance, why) = level_tolerance(level, spacing, expected);
     let metrics = vec![
         Metric::new(
             "settled level error, local APD (Eq. 11)",
             err(&local),
             "%",
             Tolerance::Between(-local_tolerance, local_tolerance),
-            match level {
-                Level::Full => "the issue's target at Δx = 0.01 m".to_string(),
-                Level::Quick => format!(
-                    "a surface read off particle centres is good to about Δx/4 \
-                     ({local_tolerance:.1} % of the level at Δx = {spacing} m)"
-                ),
-            },
+            why,
         ),
         Metric::new(
             "settled level, global APD minus local APD",
@@ -204,5 +237,49 @@ pub fn run(level: Level) -> CaseRun {
         figure: Some(figure),
         notes,
         failure,
+    }
+}
+
+/// A scheme without APD (`shifting: None`, as the low-dissipation scheme): the settled level
+/// of its one dam break; the local-against-global comparison needs APD and is not made.
+fn without_shifting(scene: &Scene, expected: f64, level: Level, end: f64) -> CaseRun {
+    let spacing = scene.fluid.spacing;
+    let run = history(scene, end);
+    let error = 100.0 * (run.settled() / expected - 1.0);
+    let (tolerance, why) = level_tolerance(level, spacing, expected);
+    let metrics = vec![Metric::new(
+        "settled level error, without shifting",
+        error,
+        "%",
+        Tolerance::Between(-tolerance, tolerance),
+        why,
+    )];
+    let mut notes = vec![format!(
+        "Δx = {spacing} m, Δt = {:.3e} s, {end} s simulated; expected level {expected:.4} m; \
+         settled (mean of the last {AVERAGE_OVER} s) {:.4} m ({error:+.2} %); Σm/ρ over the \
+         width at the end {:.4} m. The scheme has no APD shifting, so the paper's comparison \
+         of its local and global coefficients is not made.",
+        scene.scheme.time_step,
+        run.settled(),
+        run.volume.last().copied().unwrap_or(f64::NAN),
+    )];
+    notes.extend(run.failure.clone());
+    let figure = Figure::single(
+        Panel::new(
+            format!("Dam break until still: free-surface level (Δx = {spacing} m)"),
+            "t [s]",
+            "level [m]",
+        )
+        .with(Series::line("no shifting", pairs(&run.t, &run.surface)))
+        .with(Series::line(
+            "initial area / width",
+            vec![(0.0, expected), (end, expected)],
+        )),
+    );
+    CaseRun {
+        metrics,
+        figure: Some(figure),
+        notes,
+        failure: run.failure,
     }
 }
