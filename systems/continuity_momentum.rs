@@ -141,6 +141,12 @@ impl Side {
         }
     }
 
+    /// The pressure, from the packed pressure term.
+    #[inline(always)]
+    fn pressure(&self) -> Real {
+        self.pressure_term * self.rho * self.rho
+    }
+
     /// Packs every particle of `view` into `out`, one entry per particle.
     fn pack(view: &crate::particles::FieldView<'_>, out: &mut [Self]) {
         let view = view.trimmed();
@@ -188,6 +194,28 @@ impl Constants {
     }
 }
 
+/// What the Riemann solver's continuity takes its pressure jump against: the other
+/// particle's pressure, rᵢ minus its position, and their midpoint (where the hydrostatic
+/// part's body force is taken).
+#[derive(Clone, Copy)]
+struct JumpReference {
+    pressure: Real,
+    r: Vec2,
+    mid: Point,
+}
+
+impl JumpReference {
+    /// Particle `j` (pressure `p_j`) seen from particle `i` at `p_i`, rᵢ − rⱼ = `r_ij`.
+    #[inline(always)]
+    fn of(p_j: Real, p_i: Point, r_ij: Vec2) -> Self {
+        Self {
+            pressure: p_j,
+            r: r_ij,
+            mid: p_i - wide2(r_ij) * 0.5,
+        }
+    }
+}
+
 /// The momentum equation's pair term at one instant, exactly as [`continuity_momentum`]
 /// sums it, for passes that need single pair forces (the wall loads, `wall_loads.rs`).
 pub struct PairForces {
@@ -221,22 +249,20 @@ impl PairForces {
         r_ij: Vec2,
         r: Real,
     ) -> Vec2 {
-        let mid = a.pos[i] - wide2(r_ij) * 0.5;
         let (a, b) = (Side::of(a, i), Side::of(b, j));
         // Only the momentum term is read, which the density dissipation does not touch.
         let t = if self.riemann {
-            PairTerm::of::<true>(&self.k, a, b, r_ij, r, mid, true)
+            PairTerm::of::<true>(&self.k, a, b, r_ij, r, None)
         } else {
-            PairTerm::of::<false>(&self.k, a, b, r_ij, r, mid, false)
+            PairTerm::of::<false>(&self.k, a, b, r_ij, r, None)
         };
         -t.grad * (b.mass * t.momentum)
     }
 }
 
 impl PairTerm {
-    /// The pair's terms, with the Riemann solver's P* and u* when `RIEMANN`; `mid`, the
-    /// pair's midpoint, and `dissipates`, whether u* takes its pressure jump, are read only
-    /// there.
+    /// The pair's terms, with the Riemann solver's P* and u* when `RIEMANN`; `jump`, what
+    /// u*'s pressure jump is taken against (`None`: no jump), is read only there.
     #[inline(always)]
     fn of<const RIEMANN: bool>(
         k: &Constants,
@@ -244,8 +270,7 @@ impl PairTerm {
         b: Side,
         r_ij: Vec2,
         r: Real,
-        mid: Point,
-        dissipates: bool,
+        jump: Option<JumpReference>,
     ) -> Self {
         // Π's denominator uses r² as computed, not r·r after the square root: the loop
         // runs at the latency of its longest chain (docs/notes/performance-journal.md).
@@ -273,18 +298,13 @@ impl PairTerm {
             // Along eᵢⱼ = −rᵢⱼ/r: U_L − U_R = −uᵢⱼ·rᵢⱼ/r, and eᵢⱼ·∇ᵢWᵢⱼ = −rᵢⱼ·∇ᵢWᵢⱼ/r ≥ 0.
             let approach = -dot * r * inv_r2;
             let grad_along = -r_ij.dot(grad) * r * inv_r2;
-            let (p_a, p_b) = (
-                a.pressure_term * a.rho * a.rho,
-                b.pressure_term * b.rho * b.rho,
-            );
+            let p_a = a.pressure();
             let s = &k.riemann;
-            let p_star = s.interface_pressure(p_a, p_b, rho_bar, c_bar, approach);
-            let body_force = || k.body_force.at(mid, Vec2::ZERO);
-            let jump = if dissipates {
-                s.pressure_jump(p_a, p_b, rho_bar, body_force, r_ij)
-            } else {
-                0.0
-            };
+            let p_star = s.interface_pressure(p_a, b.pressure(), rho_bar, c_bar, approach);
+            let jump = jump.map_or(0.0, |j| {
+                let body_force = || k.body_force.at(j.mid, Vec2::ZERO);
+                s.pressure_jump(p_a, j.pressure, rho_bar, body_force, j.r)
+            });
             // 2(U_L − U*) eᵢⱼ·∇ᵢWᵢⱼ = uᵢⱼ·∇ᵢWᵢⱼ ∓ 2 (jump velocity) eᵢⱼ·∇ᵢWᵢⱼ: seen from j the
             // left state is j's, the approach speed the same and the jump reversed.
             let dissipation = 2.0 * s.jump_velocity(jump, inv_impedance) * grad_along;
@@ -312,7 +332,8 @@ impl PairTerm {
 
 /// Writes Duᵢ/Dt (without body forces) and Dρᵢ/Dt for every particle. Each fluid pair is
 /// evaluated once, for both particles ([`NeighbourGrid::for_each_pair`]): the momentum term
-/// is antisymmetric (∇ⱼWⱼᵢ = −∇ᵢWᵢⱼ) and the continuity term symmetric.
+/// is antisymmetric (∇ⱼWⱼᵢ = −∇ᵢWᵢⱼ) and the continuity term symmetric (the Riemann
+/// solver's pressure jump, antisymmetric, aside).
 pub fn continuity_momentum(
     mut store: ResMut<ParticleStore>,
     neighbourhood: Neighbourhood,
@@ -334,14 +355,15 @@ pub fn continuity_momentum(
     Side::pack(&ghosts.fields(), ghost_sides);
     let (fluid_sides, ghost_sides) = (&*fluid_sides, &*ghost_sides);
     // The pairs sum straight into the store's rates; `drho` holds the continuity sum
-    // Σⱼ (mⱼ/ρⱼ) uᵢⱼ·∇ᵢWᵢⱼ until the factor ρᵢ below.
+    // Σⱼ (mⱼ/ρⱼ) uᵢⱼ·∇ᵢWᵢⱼ (with the Riemann solver 2(U_L − U*) eᵢⱼ·∇ᵢWᵢⱼ in place of
+    // uᵢⱼ·∇ᵢWᵢⱼ) until the factor ρᵢ below.
     let (view, out) = store.split();
     out.rates.fill(Rates::default());
     // Which particles the Riemann solver's density dissipation leaves out (the free-surface
-    // particles, with `surface_pairs: Plain`).
+    // particles, with `surface_pairs: NoJump`).
     let plain_at_surface = riemann
         .as_deref()
-        .is_some_and(|r| r.surface_pairs == SurfacePairs::Plain);
+        .is_some_and(|r| r.surface_pairs == SurfacePairs::NoJump);
     let surface = SurfaceRule {
         phase: &*out.phase,
         plain_at_surface,
@@ -410,15 +432,18 @@ fn pair_loop<const LAMINAR: bool, const RIEMANN: bool>(
 ) {
     let k = *k;
     let (nu, eta2, no_slip) = laminar.unwrap_or((0.0, 0.0, false));
+    // The dynamic jump of a ghost's pair is its source's: the ghost's own pressure is the
+    // hydrostatic continuation only where the wall condition makes it so.
+    let against_source = k.riemann.continuity == RiemannContinuity::Dynamic;
     grid.for_each_pair(
         pos,
         ghost_pos,
         rates,
         move |s_i, s_j, i, j, r_ij, r| {
             let (a, b) = (fluid_sides[i], fluid_sides[j]);
-            let mid = pos[i] - wide2(r_ij) * 0.5;
-            let dissipates = RIEMANN && surface.dissipates(i, j);
-            let t = PairTerm::of::<RIEMANN>(&k, a, b, r_ij, r, mid, dissipates);
+            let jump = (RIEMANN && surface.dissipates(i, j))
+                .then(|| JumpReference::of(b.pressure(), pos[i], r_ij));
+            let t = PairTerm::of::<RIEMANN>(&k, a, b, r_ij, r, jump);
             s_i.acc -= t.grad * (b.mass * t.momentum);
             s_j.acc += t.grad * (a.mass * t.momentum);
             s_i.drho += b.volume * t.continuity_i;
@@ -432,9 +457,15 @@ fn pair_loop<const LAMINAR: bool, const RIEMANN: bool>(
         },
         move |s_i, i, j, r_ij, r| {
             let (a, b) = (fluid_sides[i], ghost_sides[j]);
-            let mid = pos[i] - wide2(r_ij) * 0.5;
-            let dissipates = RIEMANN && surface.dissipates(i, source[j] as usize);
-            let t = PairTerm::of::<RIEMANN>(&k, a, b, r_ij, r, mid, dissipates);
+            let s = source[j] as usize;
+            let jump = (RIEMANN && surface.dissipates(i, s)).then(|| {
+                if against_source {
+                    JumpReference::of(fluid_sides[s].pressure(), pos[i], narrow2(pos[i] - pos[s]))
+                } else {
+                    JumpReference::of(b.pressure(), pos[i], r_ij)
+                }
+            });
+            let t = PairTerm::of::<RIEMANN>(&k, a, b, r_ij, r, jump);
             s_i.acc -= t.grad * (b.mass * t.momentum);
             s_i.drho += b.volume * t.continuity_i;
             if LAMINAR {
@@ -483,13 +514,11 @@ mod tests {
     }
 
     /// Every other particle and every ghost of particle `i`: position, velocity, density,
-    /// mass, pressure, sound speed, and whether it (for a ghost: its source) is on the free
-    /// surface.
+    /// mass, pressure, sound speed, and the fluid particle it is (for a ghost: its source).
     fn everyone_but(
         s: &Snapshot,
         i: usize,
-    ) -> impl Iterator<Item = (Point, Vec2, Real, Real, Real, Real, bool)> + '_ {
-        let surface = |k: usize| s.store.phase[k] == Phase::FreeSurface;
+    ) -> impl Iterator<Item = (Point, Vec2, Real, Real, Real, Real, usize)> + '_ {
         let fluid = (0..s.store.pos.len())
             .filter(move |&j| j != i)
             .map(move |j| {
@@ -500,7 +529,7 @@ mod tests {
                     s.store.mass[j],
                     s.store.pressure[j],
                     s.store.sound_speed[j],
-                    surface(j),
+                    j,
                 )
             });
         let ghosts = (0..s.ghosts.pos.len()).map(move |g| {
@@ -512,7 +541,7 @@ mod tests {
                 s.ghosts.mass[g],
                 s.ghosts.pressure[g],
                 s.ghosts.sound_speed[g],
-                surface(s.ghosts.source[g] as usize),
+                s.ghosts.source[g] as usize,
             )
         });
         fluid.chain(ghosts)
@@ -578,16 +607,27 @@ mod tests {
         assert_rates_match(&s, &exact);
     }
 
+    /// The continuity's pressure jump in [`brute_force_riemann`].
+    #[derive(Clone, Copy)]
+    enum Jump {
+        /// None (`continuity: Plain`).
+        None,
+        /// pᵢ − pⱼ (`Interface`).
+        Full,
+        /// pᵢ − pₛ − ρ̄ f·(rᵢ − rₛ), s the fluid particle or the ghost's source (`Dynamic`).
+        Dynamic(Vec2),
+    }
+
     /// Zhang, Hu & Adams 2017 (Eqs. 10–15) summed over every other particle and every ghost
     /// in their vector form (u* with its tangential part), the limiter η = `limiter`, Π
-    /// added as the paper writes it; with `body_force`, the pressure jump of u* less
-    /// ρ̄ f·rᵢⱼ; with `plain_at_surface`, none in pairs with a free-surface particle.
+    /// added as the paper writes it; u*'s pressure jump as `jump` says, and with
+    /// `plain_at_surface` none in pairs with a free-surface particle.
     fn brute_force_riemann(
         s: &Snapshot,
         fluid: &Fluid,
         viscosity: &Viscosity,
         limiter: Real,
-        body_force: Option<Vec2>,
+        jump: Jump,
         plain_at_surface: bool,
     ) -> Vec<(Vec2, Real)> {
         let kernel = fluid.kernel;
@@ -601,7 +641,7 @@ mod tests {
                 );
                 let (mut acc, mut drho) = (Vec2::ZERO, 0.0);
                 let surface_i = s.store.phase[i] == Phase::FreeSurface;
-                for (pos, u_j, rho_j, m_j, p_j, c_j, surface_j) in everyone_but(s, i) {
+                for (pos, u_j, rho_j, m_j, p_j, c_j, source) in everyone_but(s, i) {
                     let r_ij = narrow2(s.store.pos[i] - pos);
                     let r = r_ij.length();
                     if r >= kernel.support() {
@@ -613,9 +653,18 @@ mod tests {
                     let (rho_bar, c_bar) = (0.5 * (rho_i + rho_j), 0.5 * (c_i + c_j));
                     let beta = (limiter * (u_l - u_r).max(0.0)).min(c_bar);
                     let p_star = 0.5 * (p_i + p_j) + 0.5 * beta * rho_bar * (u_l - u_r);
-                    let hydrostatic = body_force.map_or(0.0, |f| rho_bar * f.dot(r_ij));
+                    // The dynamic jump of a ghost's pair is taken against its source.
+                    let jump = match jump {
+                        Jump::None => 0.0,
+                        Jump::Full => p_i - p_j,
+                        Jump::Dynamic(f) => {
+                            let r_is = narrow2(s.store.pos[i] - s.store.pos[source]);
+                            p_i - s.store.pressure[source] - rho_bar * f.dot(r_is)
+                        }
+                    };
+                    let surface_j = s.store.phase[source] == Phase::FreeSurface;
                     let plain = plain_at_surface && (surface_i || surface_j);
-                    let jump = if plain { 0.0 } else { p_i - p_j - hydrostatic };
+                    let jump = if plain { 0.0 } else { jump };
                     let u_star_normal = 0.5 * (u_l + u_r) + 0.5 * jump / (rho_bar * c_bar);
                     let mean = 0.5 * (u_i + u_j);
                     let u_star = e * u_star_normal + (mean - e * mean.dot(e));
@@ -661,33 +710,65 @@ mod tests {
 
     #[test]
     fn the_riemann_rates_equal_zhang_et_al_summed_over_every_pair() {
-        let full = "scheme.riemann_solver=Some((limiter: 3.0, continuity: Interface, \
-                    surface_pairs: Dissipate))";
-        let (s, fluid, viscosity) = rates(true, &[full]);
-        let exact = brute_force_riemann(&s, &fluid, &viscosity, 3.0, None, false);
-        assert_rates_match(&s, &exact);
-        // And they differ from the paper's form by far more than the tolerance.
-        let paper = brute_force(&s, &fluid, &viscosity);
-        let moved = paper
-            .iter()
-            .zip(&exact)
-            .fold(0.0, |m: Real, (p, e)| m.max((p.1 - e.1).abs()));
-        assert!(moved > 1e-3, "{moved}");
-        // The defaults: the dynamic jump (in a tank at rest under gravity alone), none in
-        // the pairs with a free-surface particle.
-        let (s, ..) = rates(true, &["scheme.riemann_solver=Some((limiter: 3.0))"]);
+        let solver = |options: &str| format!("scheme.riemann_solver=Some((limiter: 3.0{options}))");
+        let (s, fluid, viscosity) = rates(true, &[]);
+        let gravity = Jump::Dynamic(Vec2::new(0.0, -fluid.gravity));
         let surface = s.store.phase.iter().filter(|p| **p == Phase::FreeSurface);
         assert!(surface.count() > 3);
-        let gravity = Some(Vec2::new(0.0, -fluid.gravity));
-        let exact = brute_force_riemann(&s, &fluid, &viscosity, 3.0, gravity, true);
-        assert_rates_match(&s, &exact);
-        let everywhere = brute_force_riemann(&s, &fluid, &viscosity, 3.0, gravity, false);
-        assert!(
-            exact
+        let paper = brute_force(&s, &fluid, &viscosity);
+        for (options, jump, plain_at_surface) in [
+            (
+                ", continuity: Interface, surface_pairs: Dissipate",
+                Jump::Full,
+                false,
+            ),
+            ("", gravity, true),
+            (", surface_pairs: Dissipate", gravity, false),
+            (", continuity: Plain", Jump::None, false),
+        ] {
+            let (s, ..) = rates(true, &[&solver(options)]);
+            let exact = brute_force_riemann(&s, &fluid, &viscosity, 3.0, jump, plain_at_surface);
+            assert_rates_match(&s, &exact);
+            // And they differ from the paper's form by far more than the tolerance.
+            let moved = paper
                 .iter()
+                .zip(&exact)
+                .fold(0.0, |m: Real, (p, e)| m.max((p.0 - e.0).length()));
+            assert!(moved > 1e-3, "{options}: {moved}");
+        }
+        // The surface rule leaves out a measurable share.
+        let (s, ..) = rates(true, &[&solver("")]);
+        let everywhere = brute_force_riemann(&s, &fluid, &viscosity, 3.0, gravity, false);
+        let rule = brute_force_riemann(&s, &fluid, &viscosity, 3.0, gravity, true);
+        assert!(
+            rule.iter()
                 .zip(&everywhere)
                 .any(|(a, b)| (a.1 - b.1).abs() > 1e-3)
         );
+    }
+
+    /// The laminar term adds the same to the Riemann solver's rates as to the paper's.
+    #[test]
+    fn the_laminar_term_adds_the_same_with_the_riemann_solver() {
+        let laminar = "scheme.laminar_viscosity=Some((nu: 1.0e-3))";
+        let riemann = "scheme.riemann_solver=Some((limiter: 3.0))";
+        let share = |base: &[&str]| {
+            let with: Vec<&str> = base.iter().copied().chain([laminar]).collect();
+            let (without, ..) = rates(true, base);
+            let (with, ..) = rates(true, &with);
+            with.store
+                .rates
+                .iter()
+                .zip(&without.store.rates)
+                .map(|(a, b)| a.acc - b.acc)
+                .collect::<Vec<_>>()
+        };
+        let (paper, low) = (share(&[]), share(&[riemann]));
+        let scale = paper.iter().fold(0.0, |m: Real, a| m.max(a.length()));
+        assert!(scale > 1e-3, "{scale}");
+        for (a, b) in paper.iter().zip(&low) {
+            assert!((*a - *b).length() < 1e-9 * scale, "{a} against {b}");
+        }
     }
 
     #[test]

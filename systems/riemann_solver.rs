@@ -14,7 +14,7 @@
 //!   viscosity) until it reaches the acoustic solver's ρ̄c̄ at U_L − U_R = c̄/η;
 //! * u* = U* eᵢⱼ + (ūᵢⱼ − (ūᵢⱼ·eᵢⱼ) eᵢⱼ), U* = ½(U_L + U_R) + (pᵢ − pⱼ)/(2ρ̄c̄): only its
 //!   eᵢⱼ part meets ∇ᵢWᵢⱼ, which lies along eᵢⱼ. Its pressure jump is a density diffusion
-//!   (a pair at higher pressure than its neighbour gives up density to it) that acts
+//!   (a particle at higher pressure than its neighbour gives up density to it) that acts
 //!   where Monaghan's Π damps: at the particle scale.
 //!
 //! With P* = ½(pᵢ + pⱼ) and U* = ½(U_L + U_R) the two are the symmetric forms
@@ -51,7 +51,7 @@ pub enum SurfacePairs {
     /// dissipating that jump moves density out of the layer for as long as the momentum
     /// equation re-makes it: the surface sinks, steadily, in a tank at rest.
     #[default]
-    Plain,
+    NoJump,
     /// Everywhere, as Zhang et al. write it.
     Dissipate,
 }
@@ -67,7 +67,10 @@ pub enum RiemannContinuity {
     /// u* with the jump less its hydrostatic part, pᵢ − pⱼ − ρ̄ f·rᵢⱼ, f the body force
     /// at the pair's midpoint ([`crate::tank::BodyForceField`] without the Coriolis term):
     /// the dissipation acts on the dynamic pressure only (Fourtakas et al. 2019's idea for
-    /// δ-SPH, here in the Riemann solver's velocity).
+    /// δ-SPH, here in the Riemann solver's velocity). A wall ghost's pair takes the jump
+    /// against the ghost's source, so that no density crosses a wall where the ghost's
+    /// pressure is not the hydrostatic continuation (`wall_pressure: Mirror`, the roof, the
+    /// trailing wall).
     #[default]
     Dynamic,
     /// The pair's mean velocity: the paper's Eq. 7, no density dissipation.
@@ -82,11 +85,12 @@ impl SceneBlock for RiemannSolverSpec {
         let detects = scene
             .get::<super::free_surface::FreeSurfaceDetection>()
             .is_some();
-        if self.surface_pairs == SurfacePairs::Plain && !detects {
+        let jumps = self.continuity != RiemannContinuity::Plain;
+        if self.surface_pairs == SurfacePairs::NoJump && jumps && !detects {
             findings.error(
                 // The field may be left at its default: name the block, which the file has.
                 Self::path(""),
-                "surface_pairs: Plain (the default) needs scheme.free_surface, which flags the \
+                "surface_pairs: NoJump (the default) needs scheme.free_surface, which flags the \
                  surface particles; add the detection or set surface_pairs: Dissipate"
                     .to_string(),
             );

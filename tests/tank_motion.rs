@@ -286,14 +286,24 @@ fn a_full_tank_in_steady_rotation_holds_the_centrifugal_pressure() {
 #[test]
 fn the_loads_close_the_fluids_momentum_balance_to_round_off() {
     // No correction after the corrector (no VXSPH, shifting or filter): the step's change
-    // of the fluid's momentum is the body force's and minus the loads' to round-off.
-    let scene = tank_scene(
-        0.6,
-        0.4,
-        0.15,
-        "surge: Some(Harmonic(amplitude: 0.05, frequency: 5.0))",
+    // of the fluid's momentum is the body force's and minus the loads' to round-off, with
+    // the paper's pair terms and with the Riemann solver's.
+    for scheme in [
         "",
-    );
+        "riemann_solver: Some((limiter: 3.0, surface_pairs: Dissipate)),",
+    ] {
+        momentum_balance_closes(tank_scene(
+            0.6,
+            0.4,
+            0.15,
+            "surge: Some(Harmonic(amplitude: 0.05, frequency: 5.0))",
+            scheme,
+        ));
+    }
+}
+
+/// Steps `scene` 300 times, checking each step's momentum balance against the loads.
+fn momentum_balance_closes(scene: Scene) {
     let mut sim = Simulation::from_scene(&scene);
     let momentum = |sim: &Simulation| {
         let store = sim.world.resource::<ParticleStore>();

@@ -11,7 +11,7 @@ use slosh_ecs::validation::cases;
 mod common;
 
 fn check(name: &str) {
-    common::quick_suite::check(name, "tests/validation_baseline.json");
+    common::quick_suite::check("validation", name, "tests/validation_baseline.json");
 }
 
 #[test]

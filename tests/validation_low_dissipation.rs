@@ -16,7 +16,11 @@ const SCHEME: &str = "scenes/schemes/low_dissipation.ron";
 fn check(name: &str) {
     let scheme = SchemeFile::read(&common::root().join(SCHEME)).expect(SCHEME);
     use_scheme_for_bundled(Some(scheme)).expect("the scheme fits every shipped scene");
-    common::quick_suite::check(name, "tests/validation_baseline_low_dissipation.json");
+    common::quick_suite::check(
+        "validation-low_dissipation",
+        name,
+        "tests/validation_baseline_low_dissipation.json",
+    );
 }
 
 #[test]

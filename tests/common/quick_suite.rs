@@ -24,11 +24,11 @@ fn baseline(file: &str) -> BTreeMap<String, BTreeMap<String, f64>> {
     serde_json::from_str(&text).expect("baseline JSON")
 }
 
-/// Runs the quick case `name` on one worker and applies the known-miss rule with the
-/// baseline `file`.
-pub fn check(name: &str, file: &str) {
+/// Runs the quick case `name` on one worker, writing into the test folder `suite-name`, and
+/// applies the known-miss rule with the baseline `file`.
+pub fn check(suite: &str, name: &str, file: &str) {
     let case = cases::select(&[name.to_string()]).unwrap()[0];
-    let dir = super::temp_dir(&format!("validation-{name}"));
+    let dir = super::temp_dir(&format!("{suite}-{name}"));
     let result: CaseResult =
         super::on_one_worker(|| validation::run_case(&case, Level::Quick, &dir));
     for m in &result.metrics {

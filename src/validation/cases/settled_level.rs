@@ -6,7 +6,7 @@ use super::{at_spacing, pairs, steps_per_sample};
 use crate::particles::ParticleStore;
 use crate::plot::{Figure, Panel, Series};
 use crate::scene::{FluidBody, Scene, bundled};
-use crate::systems::apd::{ApdVelocity, Shifting, ShiftingPass};
+use crate::systems::apd::{ApdVelocity, Shifting};
 use crate::tank::Tank;
 use crate::validation::measure::surface_level;
 use crate::validation::signal::mean;
@@ -92,13 +92,10 @@ fn dam_break(spacing: f64) -> (Scene, f64) {
 /// Runs both dam breaks.
 pub(crate) fn local_against_global(spacing: f64, end: f64) -> LocalAgainstGlobal {
     let (scene, expected) = dam_break(spacing);
-    // A scheme without APD (the low-dissipation one) gets the stock block for this
-    // comparison of APD's two coefficients, which is what it measures.
-    let shifting = scene.get::<Shifting>().copied().unwrap_or(Shifting {
-        velocity: ApdVelocity::Local,
-        beta: 1.0,
-        max_shift: 0.05,
-        pass: ShiftingPass::AfterVxsph,
+    // A scheme without APD gets the paper's block, with its defaults, for this comparison
+    // of APD's two coefficients, which is what it measures.
+    let shifting = scene.get::<Shifting>().copied().unwrap_or_else(|| {
+        ron::from_str("(velocity: Local, beta: 1.0)").expect("the paper's APD block")
     });
     let with = |velocity: ApdVelocity, beta: f64| {
         let mut s = scene.clone();
@@ -240,7 +237,7 @@ pub fn run(level: Level) -> CaseRun {
     }
 }
 
-/// A scheme without APD (`shifting: None`, as the low-dissipation scheme): the settled level
+/// A scheme without APD (`shifting: None`): the settled level
 /// of its one dam break; the local-against-global comparison needs APD and is not made.
 fn without_shifting(scene: &Scene, expected: f64, level: Level, end: f64) -> CaseRun {
     let spacing = scene.fluid.spacing;
