@@ -41,6 +41,22 @@ fn quick_speed_accuracy_study() {
         .unwrap();
     assert!(finest.particles > coarse.particles);
     assert!(finest.error < coarse.error, "{finest:?} {coarse:?}");
+    // The low-dissipation scheme tracks the forced sway better than the recommended paper
+    // scheme at the finest spacing (2.5 % against 7.9 % when this was written).
+    let low = points
+        .iter()
+        .find(|p| {
+            p.variant == speed_accuracy::Variant::LowDissipation && p.spacing == finest.spacing
+        })
+        .unwrap();
+    assert!(
+        low.sway_error < 0.7 * finest.sway_error,
+        "{low:?} against {finest:?}"
+    );
+    assert!(
+        points.iter().any(|p| p.sway_pareto),
+        "empty sway Pareto front"
+    );
 }
 
 #[test]

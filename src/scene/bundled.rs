@@ -30,6 +30,26 @@ pub const BUNDLED: [(&str, &str); 10] = [
     ),
 ];
 
+/// (file name, text) of every shipped scheme file, `scenes/schemes/`.
+pub const SCHEMES: [(&str, &str); 2] = [
+    ("paper.ron", include_str!("../../scenes/schemes/paper.ron")),
+    (
+        "low_dissipation.ron",
+        include_str!("../../scenes/schemes/low_dissipation.ron"),
+    ),
+];
+
+/// A shipped scheme file by file name. Panics on an unknown name (a programming error of
+/// the caller; the shipped files themselves are tested).
+pub fn shipped_scheme(name: &str) -> super::SchemeFile {
+    let (_, text) = SCHEMES
+        .iter()
+        .find(|(n, _)| *n == name)
+        .unwrap_or_else(|| panic!("no shipped scheme {name}"));
+    super::SchemeFile::parse(text, &format!("scenes/schemes/{name}"))
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
 /// The scheme file that [`bundled`] applies to every shipped scene (`validate --scheme`,
 /// `study --scheme`): one per process, as the command line sets it.
 static BUNDLED_SCHEME: std::sync::RwLock<Option<super::SchemeFile>> = std::sync::RwLock::new(None);
@@ -79,11 +99,7 @@ pub fn bundled(name: &str, overrides: &[String]) -> super::Scene {
 mod tests {
     #[test]
     fn the_paper_scheme_file_leaves_every_shipped_scene_as_it_is() {
-        let scheme = super::super::SchemeFile::parse(
-            include_str!("../../scenes/schemes/paper.ron"),
-            "scenes/schemes/paper.ron",
-        )
-        .unwrap();
+        let scheme = super::shipped_scheme("paper.ron");
         let diffusion = super::super::SchemeFile::parse(
             "(density_correction: None, density_diffusion: Some((delta: 0.1)))",
             "diffusion.ron",
@@ -112,11 +128,7 @@ mod tests {
 
     #[test]
     fn the_low_dissipation_scheme_file_fits_every_shipped_scene() {
-        let scheme = super::super::SchemeFile::parse(
-            include_str!("../../scenes/schemes/low_dissipation.ron"),
-            "scenes/schemes/low_dissipation.ron",
-        )
-        .unwrap();
+        let scheme = super::shipped_scheme("low_dissipation.ron");
         for (name, text) in super::BUNDLED {
             let own = super::super::load_str(text, name, &[]).unwrap().scene;
             let low = super::super::load_str_with_scheme(text, name, Some(&scheme), &[])
@@ -124,10 +136,34 @@ mod tests {
                 .scene;
             let blocks = &low.scheme.blocks;
             assert!(blocks.contains("riemann_solver"), "{name}");
-            assert!(!blocks.contains("viscosity"), "{name}");
+            assert!(blocks.contains("viscosity"), "{name}");
             assert!(!blocks.contains("density_correction"), "{name}");
             assert_eq!(low.scheme.time_step, own.scheme.time_step, "{name}");
             assert_eq!(low.scheme.sound_speed, own.scheme.sound_speed, "{name}");
+        }
+    }
+
+    #[test]
+    fn the_shipped_schemes_match_their_folder_and_apply_as_overrides_too() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/schemes");
+        let mut on_disk: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        on_disk.sort();
+        let mut shipped: Vec<String> = super::SCHEMES.iter().map(|(n, _)| n.to_string()).collect();
+        shipped.sort();
+        assert_eq!(on_disk, shipped);
+        let (name, text) = super::BUNDLED[0];
+        for (scheme, _) in super::SCHEMES {
+            let file = super::shipped_scheme(scheme);
+            let applied = super::super::load_str_with_scheme(text, name, Some(&file), &[])
+                .unwrap()
+                .scene;
+            let overridden = super::super::load_str(text, name, &file.overrides())
+                .unwrap()
+                .scene;
+            assert_eq!(applied, overridden, "{scheme}");
         }
     }
 

@@ -17,7 +17,9 @@ mod scheme_file;
 mod text;
 
 pub use blocks::{Blocks, Findings, Form, SceneBlock, Section, register_block};
-pub use bundled::{BUNDLED, bundled, bundled_scheme, use_scheme_for_bundled};
+pub use bundled::{
+    BUNDLED, SCHEMES, bundled, bundled_scheme, shipped_scheme, use_scheme_for_bundled,
+};
 pub use check::{Finding, MAX_ITEMS, Severity, check, check_name, lattice_neighbour_counts};
 pub use error::SceneError;
 pub use load::{

@@ -41,6 +41,15 @@ impl SchemeFile {
         self.fields.iter().map(|(n, _)| n.as_str())
     }
 
+    /// The file's fields as `scheme.<field>=<value>` overrides (`--set`'s form), for code
+    /// that builds scenes from the shipped ones with overrides (the studies' variants).
+    pub fn overrides(&self) -> Vec<String> {
+        self.fields
+            .iter()
+            .map(|(name, range)| format!("scheme.{name}={}", self.text[range.clone()].trim()))
+            .collect()
+    }
+
     /// `scene_text` with each of the file's fields set as `scheme.<field>`.
     pub fn apply(&self, scene_text: &str) -> Result<String, SceneError> {
         let mut out = scene_text.to_string();

@@ -38,9 +38,10 @@ pub(crate) struct FreeDecay {
     pub wall_s: f64,
 }
 
-/// The free-decay scene of depth `depth` at `spacing`.
-pub(crate) fn scene(spacing: f64, depth: f64) -> Scene {
-    let mut scene = bundled("free_decay.ron", &[]);
+/// The free-decay scene of depth `depth` at `spacing`, with `overrides` (`--set`'s form)
+/// after the validation's scheme file.
+pub(crate) fn scene(spacing: f64, depth: f64, overrides: &[String]) -> Scene {
+    let mut scene = bundled("free_decay.ron", overrides);
     at_spacing(&mut scene, spacing);
     scene.fluid.body = FluidBody::Layer {
         depth,
@@ -86,7 +87,7 @@ fn run(level: Level, depth: f64) -> CaseRun {
         Level::Quick => (0.025, 5.0),
         Level::Full => (0.01, 8.0),
     };
-    let scene = scene(spacing, depth);
+    let scene = scene(spacing, depth, &[]);
     let tank = RectangularTank {
         length: scene.tank.length,
         depth,

@@ -4,7 +4,7 @@
 
 use super::{at_spacing, pairs, probe, probes, steps_per_sample};
 use crate::plot::{Figure, Panel, Series};
-use crate::scene::{FluidBody, Motion, MotionSignal, bundled};
+use crate::scene::{FluidBody, Motion, MotionSignal, Scene, bundled};
 use crate::validation::linear_theory::{RectangularTank, Start};
 use crate::validation::signal::rms;
 use crate::validation::{CaseRun, Level, Metric, Tolerance, run_scene};
@@ -33,16 +33,56 @@ enum Forcing {
 /// Odd modes summed: the series converges like 1/n² at the probe 5 cm from the wall.
 const MODES: u32 = 400;
 
-fn run(level: Level, omega: f64, forcing: Forcing) -> CaseRun {
-    let (spacing, end, tolerance) = match level {
-        Level::Quick => (0.02, 4.0, 15.0),
-        Level::Full => (0.01, 10.0, 3.0),
+/// A forced run: the probe and linear theory at its place, sampled every 0.01 s.
+pub(crate) struct ForcedRun {
+    /// The scene as run.
+    pub scene: Scene,
+    /// Sample times [s].
+    pub t: Vec<f64>,
+    /// The probe's elevation [m].
+    pub sph: Vec<f64>,
+    /// Linear theory's elevation at the probe [m].
+    pub theory: Vec<f64>,
+    /// The motion's amplitude, as a label.
+    pub amplitude: String,
+    /// The first natural frequency [rad/s].
+    pub omega1: f64,
+    /// Wall time of the run [s].
+    pub wall_s: f64,
+    /// The failure, if the run failed.
+    pub failure: Option<String>,
+}
+
+impl ForcedRun {
+    /// The theory's largest |ζ| [m].
+    pub fn theory_peak(&self) -> f64 {
+        self.theory.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+    }
+
+    /// RMS(probe − theory) in % of the theory's peak.
+    pub fn rms_error(&self) -> f64 {
+        let error: Vec<f64> = self
+            .sph
+            .iter()
+            .zip(&self.theory)
+            .map(|(a, b)| a - b)
+            .collect();
+        100.0 * rms(&error) / self.theory_peak()
+    }
+}
+
+/// The shipped linear sway scene at `spacing` with `overrides` (`--set`'s form, after the
+/// validation's scheme file), swayed at `omega` for `end` seconds.
+pub(crate) fn sway(spacing: f64, omega: f64, end: f64, overrides: &[String]) -> ForcedRun {
+    forced(Forcing::Sway, spacing, omega, end, overrides)
+}
+
+fn forced(forcing: Forcing, spacing: f64, omega: f64, end: f64, overrides: &[String]) -> ForcedRun {
+    let file = match forcing {
+        Forcing::Sway => "linear_sway.ron",
+        Forcing::Roll => "linear_roll.ron",
     };
-    let (file, name) = match forcing {
-        Forcing::Sway => ("linear_sway.ron", "sway"),
-        Forcing::Roll => ("linear_roll.ron", "roll"),
-    };
-    let mut scene = bundled(file, &[]);
+    let mut scene = bundled(file, overrides);
     at_spacing(&mut scene, spacing);
     let FluidBody::Layer { depth, .. } = scene.fluid.body else {
         unreachable!("a layer")
@@ -103,13 +143,34 @@ fn run(level: Level, omega: f64, forcing: Forcing) -> CaseRun {
             theory.push(theory_at(s, ti));
         }
     });
-    let peak = theory.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let error: Vec<f64> = sph.iter().zip(&theory).map(|(a, b)| a - b).collect();
-    let sph_peak = sph.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    ForcedRun {
+        t,
+        sph,
+        theory,
+        amplitude,
+        omega1: tank.natural_frequency(1),
+        wall_s: run.wall_s,
+        failure: run.failure.map(|d| d.to_string()),
+        scene,
+    }
+}
+
+fn run(level: Level, omega: f64, forcing: Forcing) -> CaseRun {
+    let (spacing, end, tolerance) = match level {
+        Level::Quick => (0.02, 4.0, 15.0),
+        Level::Full => (0.01, 10.0, 3.0),
+    };
+    let name = match forcing {
+        Forcing::Sway => "sway",
+        Forcing::Roll => "roll",
+    };
+    let run = forced(forcing, spacing, omega, end, &[]);
+    let peak = run.theory_peak();
+    let sph_peak = run.sph.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let metrics = vec![
         Metric::new(
             format!("RMS(probe − theory) over 0..{end} s, % of the theory's peak"),
-            100.0 * rms(&error) / peak,
+            run.rms_error(),
             "%",
             Tolerance::AtMost(tolerance),
             match level {
@@ -129,20 +190,20 @@ fn run(level: Level, omega: f64, forcing: Forcing) -> CaseRun {
              what the scheme's numerical damping may take",
         ),
     ];
-    let w1 = tank.natural_frequency(1);
+    let (t, amplitude) = (&run.t, &run.amplitude);
     let figure = Figure::single(
         Panel::new(
             format!(
                 "Linear {name}, {amplitude}, ω = {omega} rad/s (ω/ω₁ = {:.3}), Δx = {spacing} m",
-                omega / w1
+                omega / run.omega1
             ),
             "t [s]",
             "ζ at x = −0.815 m [m]",
         )
-        .with(Series::line("SPH probe", pairs(&t, &sph)))
+        .with(Series::line("SPH probe", pairs(t, &run.sph)))
         .with(Series::line(
             format!("linear theory ({MODES} odd modes, fluid at rest in the tank at t = 0)"),
-            pairs(&t, &theory),
+            pairs(t, &run.theory),
         )),
     );
     CaseRun {
@@ -151,8 +212,8 @@ fn run(level: Level, omega: f64, forcing: Forcing) -> CaseRun {
         notes: vec![format!(
             "Δx = {spacing} m, Δt = {:.3e} s, {end} s simulated; theory's peak {peak:.4} m, \
              probe's {sph_peak:.4} m.",
-            scene.scheme.time_step
+            run.scene.scheme.time_step
         )],
-        failure: run.failure.map(|d| d.to_string()),
+        failure: run.failure,
     }
 }

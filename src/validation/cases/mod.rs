@@ -4,7 +4,7 @@
 mod dam_break;
 pub mod free_decay;
 mod hydrostatic;
-mod linear_sway;
+pub mod linear_sway;
 pub mod settled_level;
 mod shallow_sway;
 mod spheric10;
