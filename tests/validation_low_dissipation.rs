@@ -7,8 +7,8 @@
 //! setting; this file is its own test process, so the paper scheme's suite is untouched).
 
 use slosh_ecs::scene::{SchemeFile, use_scheme_for_bundled};
-use slosh_ecs::validation::cases;
 
+#[macro_use]
 mod common;
 
 const SCHEME: &str = "scenes/schemes/low_dissipation.ron";
@@ -23,92 +23,18 @@ fn check(name: &str) {
     );
 }
 
-#[test]
-fn every_case_has_a_test_here() {
-    let here = include_str!("validation_low_dissipation.rs");
-    for c in cases::all() {
-        assert!(
-            here.contains(&format!("check(\"{}\")", c.name)),
-            "{} untested",
-            c.name
-        );
-    }
-}
-
-#[test]
-#[ignore = "second tier: cargo test --release -- --ignored (.ci/run runs both)"]
-fn hydrostatic() {
-    check("hydrostatic");
-}
-
-#[test]
-#[ignore = "second tier: cargo test --release -- --ignored (.ci/run runs both)"]
-fn free_decay_d030() {
-    check("free_decay_d030");
-}
-
-#[test]
-#[ignore = "second tier: cargo test --release -- --ignored (.ci/run runs both)"]
-fn free_decay_d050() {
-    check("free_decay_d050");
-}
-
-#[test]
-#[ignore = "second tier: cargo test --release -- --ignored (.ci/run runs both)"]
-fn linear_sway_w3488() {
-    check("linear_sway_w3488");
-}
-
-#[test]
-#[ignore = "second tier: cargo test --release -- --ignored (.ci/run runs both)"]
-fn linear_sway_w2500() {
-    check("linear_sway_w2500");
-}
-
-#[test]
-#[ignore = "second tier: cargo test --release -- --ignored (.ci/run runs both)"]
-fn linear_roll_w2500() {
-    check("linear_roll_w2500");
-}
-
-#[test]
-#[ignore = "second tier: cargo test --release -- --ignored (.ci/run runs both)"]
-fn dam_break_front() {
-    check("dam_break_front");
-}
-
-#[test]
-#[ignore = "second tier: cargo test --release -- --ignored (.ci/run runs both)"]
-fn dam_break_pressure() {
-    check("dam_break_pressure");
-}
-
-#[test]
-#[ignore = "second tier: cargo test --release -- --ignored (.ci/run runs both)"]
-fn spheric10_lateral() {
-    check("spheric10_lateral");
-}
-
-#[test]
-#[ignore = "second tier: cargo test --release -- --ignored (.ci/run runs both)"]
-fn settled_level() {
-    check("settled_level");
-}
-
-#[test]
-#[ignore = "second tier: cargo test --release -- --ignored (.ci/run runs both)"]
-fn case1() {
-    check("case1");
-}
-
-#[test]
-#[ignore = "second tier: cargo test --release -- --ignored (.ci/run runs both)"]
-fn case2() {
-    check("case2");
-}
-
-#[test]
-#[ignore = "second tier: cargo test --release -- --ignored (.ci/run runs both)"]
-fn bouscasse() {
-    check("bouscasse");
-}
+quick_suite_tests!(check:
+    hydrostatic,
+    free_decay_d030,
+    free_decay_d050,
+    linear_sway_w3488,
+    linear_sway_w2500,
+    linear_roll_w2500,
+    dam_break_front,
+    dam_break_pressure,
+    spheric10_lateral,
+    settled_level,
+    case1,
+    case2,
+    bouscasse,
+);

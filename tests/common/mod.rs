@@ -1,6 +1,7 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+#[macro_use]
 pub mod quick_suite;
 
 use slosh_ecs::prelude::*;

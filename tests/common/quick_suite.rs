@@ -79,3 +79,27 @@ pub fn check(suite: &str, name: &str, file: &str) {
         );
     }
 }
+
+/// One slow-tier test per quick validation case, each calling `$check` with the case's name,
+/// and a test that every case of the suite has one. (Only the suites use it; the other
+/// test binaries share `common` without it.)
+#[allow(unused_macros)]
+macro_rules! quick_suite_tests {
+    ($check:ident: $($name:ident),* $(,)?) => {
+        $(
+            #[test]
+            #[ignore = "second tier: cargo test --release -- --ignored (.ci/run runs both)"]
+            fn $name() {
+                $check(stringify!($name));
+            }
+        )*
+
+        #[test]
+        fn every_case_has_a_test_here() {
+            let here = [$(stringify!($name)),*];
+            for c in slosh_ecs::validation::cases::all() {
+                assert!(here.contains(&c.name), "{} untested", c.name);
+            }
+        }
+    };
+}
