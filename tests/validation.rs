@@ -26,5 +26,6 @@ quick_suite_tests!(check:
     settled_level,
     case1,
     case2,
-    bouscasse,
+    bouscasse;
+    outside_ci:
 );

@@ -1,5 +1,6 @@
 //! The quick validation suite under `scenes/schemes/low_dissipation.ron` (`slosh-ecs validate
-//! --quick --scheme scenes/schemes/low_dissipation.ron`), one test per case, with the same
+//! --quick --scheme scenes/schemes/low_dissipation.ron`), one test per case but the two
+//! longest (CI's time; they stay in the baseline for the command), with the same
 //! known-miss rule as the paper scheme's suite (`tests/common/quick_suite.rs`) against
 //! `tests/validation_baseline_low_dissipation.json`. The slow tier, like `tests/validation.rs`.
 //!
@@ -32,9 +33,10 @@ quick_suite_tests!(check:
     linear_roll_w2500,
     dam_break_front,
     dam_break_pressure,
-    spheric10_lateral,
     settled_level,
     case1,
-    case2,
-    bouscasse,
+    case2;
+    // The two longest (5 and 2 minutes of one core): `slosh-ecs validate --quick --scheme
+    // scenes/schemes/low_dissipation.ron --only spheric10_lateral --only bouscasse`.
+    outside_ci: spheric10_lateral, bouscasse,
 );

@@ -81,11 +81,12 @@ pub fn check(suite: &str, name: &str, file: &str) {
 }
 
 /// One slow-tier test per quick validation case, each calling `$check` with the case's name,
-/// and a test that every case of the suite has one. (Only the suites use it; the other
-/// test binaries share `common` without it.)
+/// and a test that every case of the suite either has one or is named after `outside_ci`
+/// (cases the suite leaves to `slosh-ecs validate --quick`, to keep CI within its time).
+/// (Only the suites use it; the other test binaries share `common` without it.)
 #[allow(unused_macros)]
 macro_rules! quick_suite_tests {
-    ($check:ident: $($name:ident),* $(,)?) => {
+    ($check:ident: $($name:ident),* $(,)?; outside_ci: $($left:ident),* $(,)?) => {
         $(
             #[test]
             #[ignore = "second tier: cargo test --release -- --ignored (.ci/run runs both)"]
@@ -97,8 +98,13 @@ macro_rules! quick_suite_tests {
         #[test]
         fn every_case_has_a_test_here() {
             let here = [$(stringify!($name)),*];
+            let left: &[&str] = &[$(stringify!($left)),*];
             for c in slosh_ecs::validation::cases::all() {
-                assert!(here.contains(&c.name), "{} untested", c.name);
+                assert!(
+                    here.contains(&c.name) || left.contains(&c.name),
+                    "{} untested",
+                    c.name
+                );
             }
         }
     };
