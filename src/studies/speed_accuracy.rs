@@ -357,14 +357,15 @@ fn summary(level: Level, points: &[Point]) -> String {
          simulated: RMS(probe − linear theory) in % of the theory's peak. Cost: wall seconds \
          per simulated second on {} threads. The low-dissipation variants are \
          `scenes/schemes/low_dissipation.ron` and its parts. Regenerate: `slosh-ecs study \
-         speed-accuracy{}`.\n\n![chart](speed_accuracy.png)\n",
+         speed-accuracy{}{}`.\n\n![chart](speed_accuracy.png)\n",
         level,
         rayon::current_num_threads(),
         if level == Level::Quick {
             " --quick"
         } else {
             ""
-        }
+        },
+        crate::scene::bundled_scheme().map_or(String::new(), |f| format!(" --scheme {f}"))
     );
     let _ = writeln!(
         md,

@@ -242,11 +242,31 @@ fn sustained_collapse(t: &[f64], closest: &[f64], hold: f64) -> Option<usize> {
     None
 }
 
+/// The largest value of `x` over the `window` seconds up to each sample: the envelope of an
+/// oscillating energy. A sloshing tank's kinetic energy passes near zero twice a period, so
+/// two runs compared sample by sample would call a small phase shift growth.
+fn envelope(t: &[f64], x: &[f64], window: f64) -> Vec<f64> {
+    let mut start = 0;
+    (0..t.len())
+        .map(|k| {
+            while t[k] - t[start] > window {
+                start += 1;
+            }
+            x[start..=k]
+                .iter()
+                .fold(f64::NEG_INFINITY, |m, v| m.max(*v))
+        })
+        .collect()
+}
+
 /// Classifies a run that the engine did not stop: the first band a metric leaves, with
-/// clumping dated at the onset of a collapse that lasts `hold` seconds.
+/// clumping dated at the onset of a collapse that lasts `hold` seconds (a forcing period),
+/// and the kinetic energy compared over the same window.
 fn classify(trace: &Trace, reference: Option<&Trace>, hold: f64) -> (String, Option<f64>) {
     let collapse = sustained_collapse(&trace.t, &trace.closest_pair, hold);
-    for k in 0..trace.t.len() {
+    let energy = envelope(&trace.t, &trace.kinetic_energy, hold);
+    let reference_energy = reference.map(|r| envelope(&r.t, &r.kinetic_energy, hold));
+    for (k, &energy) in energy.iter().enumerate() {
         if trace.volume_drift[k].abs() > 1.0 {
             return ("volume drift beyond 1 %".into(), Some(trace.t[k]));
         }
@@ -261,17 +281,18 @@ fn classify(trace: &Trace, reference: Option<&Trace>, hold: f64) -> (String, Opt
             && trace.pressure_noise[k] > 3.0 * noise.max(0.01)
         {
             return (
-                "pressure noise above 3× the paper scheme's".into(),
+                "pressure noise above 3× the base scheme's".into(),
                 Some(trace.t[k]),
             );
         }
-        if let Some(r) = reference
-            && let Some(&energy) = r.kinetic_energy.get(k)
+        if let Some(r) = &reference_energy
+            && let Some(&base) = r.get(k)
             && trace.t[k] > 1.0
-            && trace.kinetic_energy[k] > 3.0 * energy
+            && energy > 3.0 * base
         {
             return (
-                "energy growth: kinetic energy above 3× the paper scheme's".into(),
+                "energy growth: kinetic energy above 3× the base scheme's over a forcing period"
+                    .into(),
                 Some(trace.t[k]),
             );
         }
@@ -390,6 +411,10 @@ pub fn run(level: Level, dir: &Path) -> std::io::Result<StabilityStudy> {
             .filter(|_| v.scene == VARIANTS[0].scene)
             .map(|o| o.trace.clone());
         outcomes.push(run_variant(v, level, reference.as_ref()));
+    }
+    // With `--scheme FILE` the first row is that scheme, not the paper's.
+    if let Some(file) = crate::scene::bundled_scheme() {
+        outcomes[0].label = format!("base scheme ({file})");
     }
     let volume = volume_study(level);
     let rows: Vec<Vec<String>> = outcomes
@@ -552,16 +577,17 @@ fn summary(level: Level, s: &StabilityStudy) -> String {
          (the Bouscasse shallow case at {:.2}× for {} s), each variant changing one thing. Failure: the engine's \
          own detection (NaN, escape, density bound, skin jump), else the first of: volume drift \
          beyond 1 %, a pair closer than 0.1Δx at every sample for a forcing period (dated at \
-         its onset), pressure noise above 3× the paper scheme's, \
-         kinetic energy above 3× the paper scheme's after 1 s. \
-         Regenerate: `slosh-ecs study stability{}`.\n",
+         its onset), pressure noise above 3× the base scheme's (the first row), \
+         kinetic energy's largest value over a forcing period above 3× the base scheme's \
+         after 1 s. Regenerate: `slosh-ecs study stability{}{}`.\n",
         shallow_settings(level).0,
         shallow_settings(level).1,
         if level == Level::Quick {
             " --quick"
         } else {
             ""
-        }
+        },
+        crate::scene::bundled_scheme().map_or(String::new(), |f| format!(" --scheme {f}"))
     );
     let _ = writeln!(
         md,
@@ -630,6 +656,39 @@ mod tests {
         closest[11] = 0.05;
         closest[25] = 0.01;
         assert_eq!(sustained_collapse(&times(40), &closest, 1.0), None);
+    }
+
+    /// A trace whose kinetic energy is `amplitude` sin²(π(t − `shift`)) above a floor (a
+    /// sloshing energy, period 1 s), every other metric quiet.
+    fn energy_trace(shift: f64, amplitude: f64) -> Trace {
+        let t = times(60);
+        let n = t.len();
+        Trace {
+            kinetic_energy: t
+                .iter()
+                .map(|&t| amplitude * (std::f64::consts::PI * (t - shift)).sin().powi(2) + 1e-3)
+                .collect(),
+            t,
+            volume_drift: vec![0.0; n],
+            density_deviation: vec![0.0; n],
+            pressure_noise: vec![0.0; n],
+            closest_pair: vec![0.5; n],
+        }
+    }
+
+    #[test]
+    fn a_phase_shift_is_not_energy_growth_but_a_larger_envelope_is() {
+        // The window is the forcing period, 2 s (the energy's period is half of it).
+        let reference = energy_trace(0.0, 1.0);
+        let shifted = energy_trace(0.1, 1.0);
+        let ratio = (11..60).fold(0.0f64, |m, k| {
+            m.max(shifted.kinetic_energy[k] / reference.kinetic_energy[k])
+        });
+        assert!(ratio > 3.0, "the test needs a trough: {ratio}");
+        assert_eq!(classify(&shifted, Some(&reference), 2.0).0, "stable");
+        let (mode, at) = classify(&energy_trace(0.1, 4.0), Some(&reference), 2.0);
+        assert!(mode.starts_with("energy growth"), "{mode}");
+        assert!(at.is_some_and(|t| t > 1.0), "{at:?}");
     }
 
     #[test]
