@@ -7,7 +7,7 @@
 //! dissipates: at ε = 0.5 a first-mode free decay loses half its amplitude per period, so the
 //! scenes use ε = 0.02, which leaves the paper scheme's damping (Π's, mostly) unchanged; with
 //! a sixth of that Π, ε = 0.02 is most of the damping, so the low-dissipation scheme takes
-//! 0.005 (docs/scheme.md).
+//! 0.01 (docs/scheme.md).
 //!
 //! It keeps the thin surface layer together (the paper likens it to a surface tension) where
 //! APD, which needs a full neighbourhood, cannot act.
