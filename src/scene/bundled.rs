@@ -80,6 +80,11 @@ pub fn bundled_scheme() -> Option<String> {
         .map(|s| s.origin.clone())
 }
 
+/// ` --scheme FILE` for the commands a report prints, or nothing without a scheme file.
+pub fn scheme_flag() -> String {
+    bundled_scheme().map_or(String::new(), |f| format!(" --scheme {f}"))
+}
+
 /// A shipped scene by file name, parsed and checked, with the scheme file of
 /// [`use_scheme_for_bundled`] and the `PATH=VALUE` overrides applied. Panics on an unknown
 /// name or a bad override: both are programming errors of the caller (the shipped scenes

@@ -18,7 +18,7 @@ mod text;
 
 pub use blocks::{Blocks, Findings, Form, SceneBlock, Section, register_block};
 pub use bundled::{
-    BUNDLED, SCHEMES, bundled, bundled_scheme, shipped_scheme, use_scheme_for_bundled,
+    BUNDLED, SCHEMES, bundled, bundled_scheme, scheme_flag, shipped_scheme, use_scheme_for_bundled,
 };
 pub use check::{Finding, MAX_ITEMS, Severity, check, check_name, lattice_neighbour_counts};
 pub use error::SceneError;

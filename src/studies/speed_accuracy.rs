@@ -365,7 +365,7 @@ fn summary(level: Level, points: &[Point]) -> String {
         } else {
             ""
         },
-        crate::scene::bundled_scheme().map_or(String::new(), |f| format!(" --scheme {f}"))
+        crate::scene::scheme_flag()
     );
     let _ = writeln!(
         md,

@@ -246,6 +246,7 @@ fn sustained_collapse(t: &[f64], closest: &[f64], hold: f64) -> Option<usize> {
 /// oscillating energy. A sloshing tank's kinetic energy passes near zero twice a period, so
 /// two runs compared sample by sample would call a small phase shift growth.
 fn envelope(t: &[f64], x: &[f64], window: f64) -> Vec<f64> {
+    debug_assert!(window >= 0.0 && t.len() == x.len());
     let mut start = 0;
     (0..t.len())
         .map(|k| {
@@ -261,7 +262,8 @@ fn envelope(t: &[f64], x: &[f64], window: f64) -> Vec<f64> {
 
 /// Classifies a run that the engine did not stop: the first band a metric leaves, with
 /// clumping dated at the onset of a collapse that lasts `hold` seconds (a forcing period),
-/// and the kinetic energy compared over the same window.
+/// and the kinetic energy compared over the same window. The reference (the base run, which
+/// ran to the end) is compared sample by sample: both sample every 0.1 s to within a step.
 fn classify(trace: &Trace, reference: Option<&Trace>, hold: f64) -> (String, Option<f64>) {
     let collapse = sustained_collapse(&trace.t, &trace.closest_pair, hold);
     let energy = envelope(&trace.t, &trace.kinetic_energy, hold);
@@ -405,10 +407,11 @@ pub struct StabilityStudy {
 pub fn run(level: Level, dir: &Path) -> std::io::Result<StabilityStudy> {
     let mut outcomes: Vec<Outcome> = Vec::new();
     for v in &VARIANTS {
-        // The paper scheme's noise is the reference band for the variants of its scene.
+        // The base scheme's noise and energy are the reference bands for the variants of its
+        // scene, if it ran to the end (a failed base run has nothing to compare against).
         let reference = outcomes
             .first()
-            .filter(|_| v.scene == VARIANTS[0].scene)
+            .filter(|o| v.scene == VARIANTS[0].scene && o.failed_at.is_none())
             .map(|o| o.trace.clone());
         outcomes.push(run_variant(v, level, reference.as_ref()));
     }
@@ -587,7 +590,7 @@ fn summary(level: Level, s: &StabilityStudy) -> String {
         } else {
             ""
         },
-        crate::scene::bundled_scheme().map_or(String::new(), |f| format!(" --scheme {f}"))
+        crate::scene::scheme_flag()
     );
     let _ = writeln!(
         md,
@@ -674,6 +677,15 @@ mod tests {
             pressure_noise: vec![0.0; n],
             closest_pair: vec![0.5; n],
         }
+    }
+
+    #[test]
+    fn the_envelope_is_the_largest_value_of_the_window_that_ends_at_each_sample() {
+        let t = times(10);
+        let x = [0.0, 5.0, 1.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        // Window 0.25 s: this sample and the two before it (0.1 s apart).
+        let expected = [0.0, 5.0, 5.0, 5.0, 2.0, 2.0, 2.0, 0.0, 0.0, 0.0];
+        assert_eq!(envelope(&t, &x, 0.25), expected);
     }
 
     #[test]

@@ -226,13 +226,11 @@ pub fn run_case(case: &Case, level: Level, out_dir: &Path) -> CaseResult {
         metrics: run.metrics,
         wall_s,
         threads: rayon::current_num_threads(),
-        command: match crate::scene::bundled_scheme() {
-            Some(file) => format!(
-                "slosh-ecs validate{quick} --scheme {file} --only {}",
-                case.name
-            ),
-            None => format!("slosh-ecs validate{quick} --only {}", case.name),
-        },
+        command: format!(
+            "slosh-ecs validate{quick}{} --only {}",
+            crate::scene::scheme_flag(),
+            case.name
+        ),
         plot,
         notes,
         failure: run.failure.map(|d| d.to_string()),
