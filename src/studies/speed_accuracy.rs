@@ -76,29 +76,24 @@ impl Variant {
 
     /// The variant as `--set` overrides of the shipped scenes.
     pub fn overrides(self) -> Vec<String> {
-        let low = || shipped_scheme("low_dissipation.ron").overrides();
-        let with = |mut all: Vec<String>, more: &[&str]| {
-            all.extend(more.iter().map(|s| s.to_string()));
-            all
-        };
+        let set = |fields: &[&str]| fields.iter().map(|f| f.to_string()).collect::<Vec<_>>();
+        let low =
+            |more: &[&str]| [shipped_scheme("low_dissipation.ron").overrides(), set(more)].concat();
         match self {
             Self::Recommended => vec![],
-            Self::PaperSurface => with(vec![], &["scheme.free_surface.pressure=Zero"]),
-            Self::SharedShiftingPass => with(vec![], &["scheme.shifting.pass=WithFreeSurface"]),
-            Self::NoShifting => with(vec![], &["scheme.shifting=None"]),
-            Self::NoCorrections => with(
-                vec![],
-                &[
-                    "scheme.shifting=None",
-                    "scheme.vxsph=None",
-                    "scheme.density_correction=None",
-                ],
-            ),
-            Self::LowDissipation => low(),
+            Self::PaperSurface => set(&["scheme.free_surface.pressure=Zero"]),
+            Self::SharedShiftingPass => set(&["scheme.shifting.pass=WithFreeSurface"]),
+            Self::NoShifting => set(&["scheme.shifting=None"]),
+            Self::NoCorrections => set(&[
+                "scheme.shifting=None",
+                "scheme.vxsph=None",
+                "scheme.density_correction=None",
+            ]),
+            Self::LowDissipation => low(&[]),
             Self::LowDissipationSurfacePairs => {
-                with(low(), &["scheme.riemann_solver.surface_pairs=Dissipate"])
+                low(&["scheme.riemann_solver.surface_pairs=Dissipate"])
             }
-            Self::LowDissipationNoShifting => with(low(), &["scheme.shifting=None"]),
+            Self::LowDissipationNoShifting => low(&["scheme.shifting=None"]),
         }
     }
 }
@@ -513,6 +508,8 @@ mod tests {
                     assert_eq!(riemann.unwrap().surface_pairs, SurfacePairs::NoJump);
                     assert_eq!(shifting.unwrap().beta, 0.02);
                     assert_eq!(scene.get::<ArtificialViscosity>().unwrap().alpha, 0.01);
+                    let vxsph = scene.get::<crate::systems::vxsph::VxsphSpec>().unwrap();
+                    assert_eq!(vxsph.epsilon, 0.01);
                 }
                 Variant::Recommended => assert_eq!(shifting.unwrap().beta, 1.0),
             }
