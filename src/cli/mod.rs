@@ -82,12 +82,13 @@ pub enum Command {
 
 /// Reads the `--scheme` file of `validate` or `study` and has every shipped scene use it;
 /// the error is the one-line message for exit code 2.
-fn use_scheme_file(path: Option<&std::path::Path>) -> Result<(), String> {
+fn use_for_bundled(path: Option<&std::path::Path>, overrides: &[String]) -> Result<(), String> {
     let scheme = path
         .map(crate::scene::SchemeFile::read)
         .transpose()
         .map_err(|e| e.to_string())?;
-    crate::scene::use_scheme_for_bundled(scheme).map_err(|e| e.to_string())
+    crate::scene::use_scheme_for_bundled(scheme).map_err(|e| e.to_string())?;
+    crate::scene::use_overrides_for_bundled(overrides.to_vec()).map_err(|e| e.to_string())
 }
 
 /// What `validate` and `study` share before they run: the output folder (created), the

@@ -32,11 +32,16 @@ pub struct StudyArgs {
     /// scenes/schemes/paper.ron); the report's commands name it.
     #[arg(long, value_name = "FILE")]
     pub scheme: Option<PathBuf>,
+    /// Override a field of every case's scene, after the scheme file (e.g. `--set
+    /// scheme.pair_kernels=Lanes`, `--set fluid.perturbation=1e-12`); the cases' own
+    /// settings (spacing, duration, motion) apply after it. Repeatable.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
 }
 
 /// Runs a study; returns the exit code (0 done, 2 bad arguments or unwritable output).
 pub fn study(args: &StudyArgs) -> i32 {
-    if let Err(e) = super::use_scheme_file(args.scheme.as_deref()) {
+    if let Err(e) = super::use_for_bundled(args.scheme.as_deref(), &args.set) {
         eprintln!("error: {e}");
         return 2;
     }

@@ -34,6 +34,11 @@ pub struct ValidateArgs {
     /// scenes/schemes/paper.ron); the report's commands name it.
     #[arg(long, value_name = "FILE")]
     pub scheme: Option<PathBuf>,
+    /// Override a field of every case's scene, after the scheme file (e.g. `--set
+    /// scheme.pair_kernels=Lanes`, `--set fluid.perturbation=1e-12`); the cases' own
+    /// settings (spacing, duration, motion) apply after it. Repeatable.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
     /// Cases run at once, each on `threads / jobs` workers (at least one).
     #[arg(long, default_value_t = 1)]
     pub jobs: usize,
@@ -57,7 +62,7 @@ pub fn validate(args: &ValidateArgs) -> i32 {
         }
         return 0;
     }
-    if let Err(e) = super::use_scheme_file(args.scheme.as_deref()) {
+    if let Err(e) = super::use_for_bundled(args.scheme.as_deref(), &args.set) {
         eprintln!("error: {e}");
         return 2;
     }

@@ -62,7 +62,12 @@ impl FluidLattice {
             for k in 0..rows {
                 let z = (k as f64 + 0.5) * sz;
                 let p = (rho0 * scene.scheme.gravity * tilt.cos() * (surface - z).max(0.0)) as Real;
-                lattice.pos.push(Point::new(x, z));
+                let k = lattice.pos.len() as u64;
+                let jiggle = scene.fluid.perturbation;
+                lattice.pos.push(Point::new(
+                    x + jiggle * unit_noise(2 * k),
+                    z + jiggle * unit_noise(2 * k + 1),
+                ));
                 lattice.pressure.push(p);
             }
         }
@@ -78,6 +83,16 @@ impl FluidLattice {
     pub fn is_empty(&self) -> bool {
         self.pos.is_empty()
     }
+}
+
+/// A fixed pseudo-random number in [−1, 1) for draw `k` (SplitMix64's finaliser): the
+/// `fluid.perturbation` field, the same on every machine.
+fn unit_noise(k: u64) -> f64 {
+    let mut x = k.wrapping_add(1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    x ^= x >> 31;
+    (x >> 11) as f64 / (1u64 << 52) as f64 - 1.0
 }
 
 /// The roll angle at t = 0 of a scene's motion (0 without one; a table the scene loader
@@ -133,4 +148,34 @@ pub fn spawn_fluid(world: &mut World, lattice: &FluidLattice) {
             Phase::Interior,
         )
     }));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lattice(overrides: &[&str]) -> FluidLattice {
+        let text = include_str!("../../scenes/hydrostatic.ron");
+        let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        let scene = crate::scene::load_str(text, "hydrostatic.ron", &overrides)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .scene;
+        FluidLattice::from_scene(&scene)
+    }
+
+    #[test]
+    fn the_perturbation_moves_every_position_by_at_most_its_size_and_zero_moves_none() {
+        let plain = lattice(&[]);
+        assert_eq!(plain.pos, lattice(&["fluid.perturbation=0.0"]).pos);
+        let moved = lattice(&["fluid.perturbation=1e-12"]);
+        assert_eq!(moved.len(), plain.len());
+        let mut changed = 0;
+        for (a, b) in plain.pos.iter().zip(&moved.pos) {
+            let d = *b - *a;
+            assert!(d.x.abs() <= 1.01e-12 && d.y.abs() <= 1.01e-12, "{d}");
+            changed += usize::from(d != Point::ZERO);
+        }
+        assert!(changed > plain.len() / 2, "{changed} of {}", plain.len());
+        assert_eq!(moved.pos, lattice(&["fluid.perturbation=1e-12"]).pos);
+    }
 }

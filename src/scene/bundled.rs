@@ -71,6 +71,26 @@ pub fn use_scheme_for_bundled(scheme: Option<super::SchemeFile>) -> Result<(), s
     Ok(())
 }
 
+/// The `PATH=VALUE` overrides that [`bundled`] applies to every shipped scene after the
+/// scheme file and before the caller's own (`validate --set`, `study --set`).
+static BUNDLED_OVERRIDES: std::sync::RwLock<Vec<String>> = std::sync::RwLock::new(Vec::new());
+
+/// Makes [`bundled`] apply `overrides` to every shipped scene from now on, after the scheme
+/// file of [`use_scheme_for_bundled`] (call that first). Checks first that they apply to
+/// each scene: the error names the override and the scene.
+pub fn use_overrides_for_bundled(overrides: Vec<String>) -> Result<(), super::SceneError> {
+    let scheme = BUNDLED_SCHEME.read().unwrap_or_else(|e| e.into_inner());
+    for (name, text) in BUNDLED {
+        super::load_str_with_scheme(text, &format!("scenes/{name}"), scheme.as_ref(), &overrides)
+            .map_err(|mut e| {
+            e.message = format!("{} (in scenes/{name})", e.message);
+            e
+        })?;
+    }
+    *BUNDLED_OVERRIDES.write().unwrap_or_else(|e| e.into_inner()) = overrides;
+    Ok(())
+}
+
 /// The file of the scheme [`bundled`] applies, as named on the command line, if any.
 pub fn bundled_scheme() -> Option<String> {
     BUNDLED_SCHEME
@@ -80,13 +100,23 @@ pub fn bundled_scheme() -> Option<String> {
         .map(|s| s.origin.clone())
 }
 
-/// ` --scheme FILE` for the commands a report prints, or nothing without a scheme file.
+/// ` --scheme FILE` and ` --set 'PATH=VALUE'` for the commands a report prints, or nothing
+/// without a scheme file or overrides.
 pub fn scheme_flag() -> String {
-    bundled_scheme().map_or(String::new(), |f| format!(" --scheme {f}"))
+    let mut flags = bundled_scheme().map_or(String::new(), |f| format!(" --scheme {f}"));
+    for o in BUNDLED_OVERRIDES
+        .read()
+        .unwrap_or_else(|e| e.into_inner())
+        .iter()
+    {
+        flags.push_str(&format!(" --set '{o}'"));
+    }
+    flags
 }
 
 /// A shipped scene by file name, parsed and checked, with the scheme file of
-/// [`use_scheme_for_bundled`] and the `PATH=VALUE` overrides applied. Panics on an unknown
+/// [`use_scheme_for_bundled`], the overrides of [`use_overrides_for_bundled`] and then
+/// `overrides` applied. Panics on an unknown
 /// name or a bad override: both are programming errors of the caller (the shipped scenes
 /// themselves are tested).
 pub fn bundled(name: &str, overrides: &[String]) -> super::Scene {
@@ -95,7 +125,12 @@ pub fn bundled(name: &str, overrides: &[String]) -> super::Scene {
         .find(|(n, _)| *n == name)
         .unwrap_or_else(|| panic!("no shipped scene {name}"));
     let scheme = BUNDLED_SCHEME.read().unwrap_or_else(|e| e.into_inner());
-    super::load_str_with_scheme(text, &format!("scenes/{name}"), scheme.as_ref(), overrides)
+    let mut all = BUNDLED_OVERRIDES
+        .read()
+        .unwrap_or_else(|e| e.into_inner())
+        .clone();
+    all.extend_from_slice(overrides);
+    super::load_str_with_scheme(text, &format!("scenes/{name}"), scheme.as_ref(), &all)
         .unwrap_or_else(|e| panic!("{e}"))
         .scene
 }

@@ -120,6 +120,13 @@ pub fn check(scene: &Scene) -> Vec<Finding> {
             format!("{dx} m is more than a quarter of the tank's smaller side"),
         );
     }
+    let jiggle = scene.fluid.perturbation;
+    if !(jiggle.is_finite() && jiggle >= 0.0 && jiggle <= 0.1 * dx.abs()) {
+        error(
+            "fluid.perturbation",
+            format!("must be between 0 and a tenth of the spacing, got {jiggle}"),
+        );
+    }
     if !positive(scene.fluid.density) {
         error(
             "fluid.density",

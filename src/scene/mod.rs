@@ -18,7 +18,8 @@ mod text;
 
 pub use blocks::{Blocks, Findings, Form, SceneBlock, Section, register_block};
 pub use bundled::{
-    BUNDLED, SCHEMES, bundled, bundled_scheme, scheme_flag, shipped_scheme, use_scheme_for_bundled,
+    BUNDLED, SCHEMES, bundled, bundled_scheme, scheme_flag, shipped_scheme,
+    use_overrides_for_bundled, use_scheme_for_bundled,
 };
 pub use check::{Finding, MAX_ITEMS, Severity, check, check_name, lattice_neighbour_counts};
 pub use error::SceneError;
@@ -124,6 +125,12 @@ pub struct FluidSpec {
     pub density: f64,
     /// The initial shape of the fluid.
     pub body: FluidBody,
+    /// Each initial position displaced by up to this distance \[m\] along each axis, by a
+    /// fixed pseudo-random field (default 0: the lattice itself). With a round-off-sized
+    /// value (1e-12) two runs show how far each result moves for round-off alone: the
+    /// spread within which two builds or two pair kernels count as equal.
+    #[serde(default)]
+    pub perturbation: f64,
 }
 
 fn default_density() -> f64 {
