@@ -40,6 +40,11 @@ impl QuinticKernel {
         self.support
     }
 
+    /// σ = 7/(478πh²), the 2-D normalisation: W(r) = σ ((3 − q)⁵ − 6(2 − q)⁵ + 15(1 − q)⁵).
+    pub fn normalisation(&self) -> Real {
+        self.sigma
+    }
+
     /// W(r) for a distance r ≥ 0.
     #[inline(always)]
     pub fn value(&self, r: Real) -> Real {

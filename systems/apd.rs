@@ -34,7 +34,8 @@
 //! walks its pairs once fewer (docs/notes/performance-journal.md).
 
 use crate::clock::SimClock;
-use crate::neighbours::NeighbourGrid;
+use crate::neighbours::lanes::{LANES, Lanes, PairLanes, PairLaw};
+use crate::neighbours::{ClusterPairs, NeighbourGrid};
 use crate::particles::{ParticleShifts, ParticleStore, Phase, SlotScratch};
 use crate::prelude::*;
 use crate::scene::{Findings, SceneBlock, Section};
@@ -267,6 +268,71 @@ impl ApdSum {
     }
 }
 
+/// [`ApdSum::pair`] in f32 lanes (`scheme.pair_kernels: Lanes`, `src/neighbours/lanes.rs`):
+/// Σ rᵢⱼ/r³, Σ (uᵢ − uⱼ)W, Σ r, Σ W and the count, over the pairs inside the support.
+#[derive(Clone, Copy)]
+struct ApdLaw {
+    inv_h: f32,
+    /// σ of the quintic, zero without the local coefficient (no W sums then, as in the
+    /// reference).
+    sigma: f32,
+    support2: f32,
+}
+
+impl ApdLaw {
+    fn new(kernel: &crate::kernel::QuinticKernel, local: bool) -> Self {
+        let support = wide(kernel.support());
+        Self {
+            inv_h: (1.0 / wide(kernel.h())) as f32,
+            sigma: if local {
+                kernel.normalisation() as f32
+            } else {
+                0.0
+            },
+            support2: (support * support) as f32,
+        }
+    }
+}
+
+impl PairLaw<7> for ApdLaw {
+    #[inline(always)]
+    fn add(
+        &self,
+        i: &Lanes,
+        j: &Lanes,
+        dx: &[f32; LANES],
+        dz: &[f32; LANES],
+        sums: &mut [[f32; LANES]; 7],
+    ) {
+        let [push_x, push_z, du_x, du_z, dist, w_sum, count] = sums;
+        for l in 0..LANES {
+            let (dx, dz) = (dx[l], dz[l]);
+            let r2 = dx * dx + dz * dz;
+            let inside = r2 < self.support2 && r2 > 0.0;
+            // Outside, a stand-in distance keeps every lane finite; its terms are zeroed.
+            let r = (if inside { r2 } else { self.support2 }).sqrt();
+            let on = if inside { 1.0 } else { 0.0 };
+            let q = r * self.inv_h;
+            let pow5 = |t: f32| {
+                let t2 = t * t;
+                t2 * t2 * t
+            };
+            let w = on
+                * self.sigma
+                * (pow5((3.0 - q).max(0.0)) - 6.0 * pow5((2.0 - q).max(0.0))
+                    + 15.0 * pow5((1.0 - q).max(0.0)));
+            let inverse_cube = on / (r * r * r);
+            push_x[l] += dx * inverse_cube;
+            push_z[l] += dz * inverse_cube;
+            du_x[l] += (i.u[l] - j.u[l]) * w;
+            du_z[l] += (i.w[l] - j.w[l]) * w;
+            dist[l] += on * r;
+            w_sum[l] += w;
+            count[l] += on;
+        }
+    }
+}
+
 impl Plugin for ApdPlugin {
     fn build(&self, sim: &mut Simulation) {
         sim.insert_resource(Apd {
@@ -320,12 +386,15 @@ impl Plugin for ApdPlugin {
 /// shift), kept as each slot's shift factors. Taken in the free-surface count's pass
 /// (`pass: WithFreeSurface`), they also give the neighbour count, which is their `count`:
 /// the same pairs inside the support.
+#[allow(clippy::too_many_arguments)]
 pub fn apd_sums(
     mut store: ResMut<ParticleStore>,
     neighbourhood: Neighbourhood,
     count_provided: Option<Res<NeighbourCountProvided>>,
     mut params: ResMut<Apd>,
     mut scratch: ResMut<SlotScratch>,
+    lanes: Option<(ResMut<PairLanes>, Res<ClusterPairs>)>,
+    mut lane_sums: Local<Vec<[f64; 7]>>,
 ) {
     let Neighbourhood {
         grid,
@@ -338,28 +407,48 @@ pub fn apd_sums(
     sums.fill(ApdSum::default());
     let view = store.fields().trimmed();
     let ghost_view = ghosts.fields().trimmed();
-    // Every sum of Eq. 10 and Eq. 11 is symmetric (Σr, N, ΣW) or antisymmetric (Σrᵢⱼ/r³,
-    // Σ(uᵢ − uⱼ)W) in the pair: each fluid pair is evaluated once, for both particles.
-    grid.for_each_pair(
-        view.pos,
-        ghost_view.pos,
-        sums,
-        move |s_i, s_j, i, j, r_ij, r| {
-            let t = ApdSum::pair(view.vel[i], view.vel[j], r_ij, r, local.then_some(&kernel));
-            s_i.add(&t);
-            s_j.add_mirrored(&t);
-        },
-        move |s_i, i, j, r_ij, r| {
-            let t = ApdSum::pair(
-                view.vel[i],
-                ghost_view.vel[j],
-                r_ij,
-                r,
-                local.then_some(&kernel),
-            );
-            s_i.add(&t);
-        },
-    );
+    if let Some((mut lanes, clusters)) = lanes {
+        // `scheme.pair_kernels: Lanes`.
+        let law = ApdLaw::new(&kernel, local);
+        lanes.sum(&clusters, &view, &ghost_view, law, &mut lane_sums);
+        let lane_sums = &*lane_sums;
+        sums.par_iter_mut()
+            .zip(clusters.position_of_slot.par_iter())
+            .with_min_len(512)
+            .for_each(|(s, &k)| {
+                let [px, pz, ux, uz, dist, w, count] = lane_sums[k as usize];
+                *s = ApdSum {
+                    push: Vec2::new(px as Real, pz as Real),
+                    du: Vec2::new(ux as Real, uz as Real),
+                    dist: dist as Real,
+                    w: w as Real,
+                    count: count as Real,
+                };
+            });
+    } else {
+        // Every sum of Eq. 10 and Eq. 11 is symmetric (Σr, N, ΣW) or antisymmetric (Σrᵢⱼ/r³,
+        // Σ(uᵢ − uⱼ)W) in the pair: each fluid pair is evaluated once, for both particles.
+        grid.for_each_pair(
+            view.pos,
+            ghost_view.pos,
+            sums,
+            move |s_i, s_j, i, j, r_ij, r| {
+                let t = ApdSum::pair(view.vel[i], view.vel[j], r_ij, r, local.then_some(&kernel));
+                s_i.add(&t);
+                s_j.add_mirrored(&t);
+            },
+            move |s_i, i, j, r_ij, r| {
+                let t = ApdSum::pair(
+                    view.vel[i],
+                    ghost_view.vel[j],
+                    r_ij,
+                    r,
+                    local.then_some(&kernel),
+                );
+                s_i.add(&t);
+            },
+        );
+    }
     // One pass over the sums: the shift factors, and the neighbour counts where these sums
     // stand in for the free-surface count's.
     let counting = count_provided.is_some();
@@ -500,10 +589,22 @@ mod tests {
 
     /// The snapshots around APD in the first step of the perturbed test cloud, with `surface`.
     fn around_apd(surface: &str, max_shift: f64) -> (Vec<test_cloud::Snapshot>, Simulation) {
-        let scene = test_cloud::scene(&[&format!(
+        around_apd_with(surface, max_shift, &[])
+    }
+
+    /// [`around_apd`] with `overrides` besides.
+    fn around_apd_with(
+        surface: &str,
+        max_shift: f64,
+        overrides: &[&str],
+    ) -> (Vec<test_cloud::Snapshot>, Simulation) {
+        let shifting = format!(
             "scheme.shifting=Some((velocity: Local, beta: 1.0, max_shift: {}, surface: {surface}))",
             max_shift / SPACING
-        )]);
+        );
+        let mut all = vec![shifting.as_str()];
+        all.extend_from_slice(overrides);
+        let scene = test_cloud::scene(&all);
         let mut sim = Simulation::from_scene(&scene);
         test_cloud::perturb(&mut sim, 0.2, 0.3, 0.0);
         test_cloud::first_step(sim, |sim| {
@@ -567,7 +668,27 @@ mod tests {
 
     #[test]
     fn the_shift_is_eq_10_with_eq_11s_coefficient_summed_over_every_pair() {
-        let (snapshots, sim) = around_apd("Fixed", MAX_SHIFT);
+        interior_shifts_match(&[], 1e-9);
+    }
+
+    /// With `scheme.pair_kernels: Lanes` the sums are f32's: equal to its precision (a few
+    /// 10⁻⁶ of the move here, where the interior's Σ rᵢⱼ/r³ cancels terms larger than
+    /// itself), not to 1e-9.
+    #[test]
+    fn the_shift_in_lanes_is_eq_10_to_f32_precision() {
+        let lanes = ["scheme.pair_kernels=Lanes"];
+        interior_shifts_match(&lanes, 1e-5);
+        let tight = std::panic::catch_unwind(|| interior_shifts_match(&lanes, 1e-9));
+        assert!(
+            tight.is_err(),
+            "the lanes agree to 1e-9: are they in lanes at all?"
+        );
+    }
+
+    /// Every interior particle moved by Eq. 10 as [`brute_force`] sums it, capped, to
+    /// `tolerance` of its move; the layer not moved.
+    fn interior_shifts_match(overrides: &[&str], tolerance: f64) {
+        let (snapshots, sim) = around_apd_with("Fixed", MAX_SHIFT, overrides);
         let kernel = sim.world.resource::<crate::fluid::Fluid>().kernel;
         let dt = sim.clock().dt;
         let (s, shifted) = (&snapshots[0].store, &snapshots[1].store.pos);
@@ -587,7 +708,7 @@ mod tests {
                 free += 1;
             }
             assert!(
-                (moved - exact).length() < 1e-9 * exact.length() + 1e-15,
+                (moved - exact).length() < tolerance * exact.length() + 1e-15,
                 "particle {i}: moved {moved} against {exact}"
             );
         }

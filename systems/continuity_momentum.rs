@@ -20,6 +20,8 @@ use super::laminar_viscosity::{
 };
 use super::riemann_solver::{RiemannContinuity, RiemannSolver, SurfacePairs};
 use crate::fluid::Fluid;
+use crate::neighbours::ClusterPairs;
+use crate::neighbours::lanes::{LANES, Lanes, PairLanes, PairLaw};
 use crate::particles::{ParticleStore, Phase, Rates, SlotScratch};
 use crate::prelude::*;
 use crate::scene::{Findings, SceneBlock, Section};
@@ -334,6 +336,7 @@ impl PairTerm {
 /// evaluated once, for both particles ([`NeighbourGrid::for_each_pair`]): the momentum term
 /// is antisymmetric (∇ⱼWⱼᵢ = −∇ᵢWᵢⱼ) and the continuity term symmetric (the Riemann
 /// solver's pressure jump, antisymmetric, aside).
+#[allow(clippy::too_many_arguments)]
 pub fn continuity_momentum(
     mut store: ResMut<ParticleStore>,
     neighbourhood: Neighbourhood,
@@ -342,12 +345,35 @@ pub fn continuity_momentum(
     riemann: Option<Res<RiemannSolver>>,
     tank: Res<TankKinematics>,
     mut scratch: ResMut<SlotScratch>,
+    lanes: Option<(ResMut<PairLanes>, Res<ClusterPairs>)>,
+    mut lane_sums: Local<Vec<[f64; 3]>>,
 ) {
     let Neighbourhood {
         grid,
         ghosts,
         fluid,
     } = neighbourhood;
+    if let Some((mut lanes, clusters)) = lanes {
+        // `scheme.pair_kernels: Lanes`: the paper's pair law only (the scene check).
+        debug_assert!(laminar.is_none() && riemann.is_none());
+        let (view, out) = store.split();
+        let law = RatesLaw::new(&fluid, &viscosity);
+        lanes.sum(&clusters, &view, &ghosts.fields(), law, &mut lane_sums);
+        let sums = &*lane_sums;
+        out.rates
+            .par_iter_mut()
+            .zip(clusters.position_of_slot.par_iter())
+            .with_min_len(512)
+            .for_each(|(r, &k)| {
+                let [ax, az, continuity] = sums[k as usize];
+                *r = Rates {
+                    acc: Vec2::new(ax as Real, az as Real),
+                    drho: continuity as Real,
+                };
+            });
+        times_density(out.rates, view.rho);
+        return;
+    }
     let k = Constants::new(&fluid, &viscosity, riemann.as_deref(), &tank);
     // Both sets of packed sides, from the passes' shared scratch.
     let (fluid_sides, ghost_sides) = scratch.parts::<(Side, Side)>((store.len(), ghosts.len()));
@@ -389,9 +415,87 @@ pub fn continuity_momentum(
             pair_loop::<true, true>(&grid, pos, ghost_pos, rates, &k, sides, surface, laminar)
         }
     }
+    times_density(rates, view.rho);
+}
+
+/// The pair term of [`PairTerm::of`] without the Riemann solver, in f32 lanes
+/// (`scheme.pair_kernels: Lanes`, `src/neighbours/lanes.rs`).
+#[derive(Clone, Copy)]
+struct RatesLaw {
+    inv_h: f32,
+    /// −5σ/h: the quintic's W′(r) = −5σ/h ((3 − q)⁴ − 6(2 − q)⁴ + 15(1 − q)⁴).
+    derivative: f32,
+    support2: f32,
+    /// −αh (Π's numerator factor).
+    alpha_h: f32,
+    theta_h2: f32,
+}
+
+impl RatesLaw {
+    fn new(fluid: &Fluid, viscosity: &Viscosity) -> Self {
+        let kernel = fluid.kernel;
+        let h = wide(kernel.h());
+        Self {
+            inv_h: (1.0 / h) as f32,
+            derivative: (-5.0 * wide(kernel.normalisation()) / h) as f32,
+            support2: (wide(kernel.support()) * wide(kernel.support())) as f32,
+            alpha_h: (-wide(viscosity.alpha) * h) as f32,
+            theta_h2: (wide(viscosity.theta) * h * h) as f32,
+        }
+    }
+}
+
+impl PairLaw<3> for RatesLaw {
+    /// Duᵢ/Dt (x, z) and Σⱼ (mⱼ/ρⱼ) uᵢⱼ·∇ᵢWᵢⱼ: −mⱼ (pᵢ/ρᵢ² + pⱼ/ρⱼ² + Πᵢⱼ) ∇ᵢWᵢⱼ and
+    /// (mⱼ/ρⱼ) uᵢⱼ·∇ᵢWᵢⱼ per lane.
+    #[inline(always)]
+    fn add(
+        &self,
+        i: &Lanes,
+        j: &Lanes,
+        dx: &[f32; LANES],
+        dz: &[f32; LANES],
+        sums: &mut [[f32; LANES]; 3],
+    ) {
+        let [sum_x, sum_z, sum_continuity] = sums;
+        for l in 0..LANES {
+            let (dx, dz) = (dx[l], dz[l]);
+            let r2 = dx * dx + dz * dz;
+            let inside = r2 < self.support2 && r2 > 0.0;
+            // Outside, a stand-in distance keeps every lane finite; its terms are zeroed.
+            let r2 = if inside { r2 } else { self.support2 };
+            let r = r2.sqrt();
+            let q = r * self.inv_h;
+            let pow4 = |t: f32| {
+                let t2 = t * t;
+                t2 * t2
+            };
+            let shape = pow4((3.0 - q).max(0.0)) - 6.0 * pow4((2.0 - q).max(0.0))
+                + 15.0 * pow4((1.0 - q).max(0.0));
+            // ∇ᵢWᵢⱼ = rᵢⱼ W′(r)/r.
+            let gradient = if inside {
+                self.derivative * shape / r
+            } else {
+                0.0
+            };
+            let (du, dw) = (i.u[l] - j.u[l], i.w[l] - j.w[l]);
+            let dot = du * dx + dw * dz;
+            // Πᵢⱼ = −α h min(uᵢⱼ·rᵢⱼ, 0) (cᵢ + cⱼ) / ((r² + θh²)(ρᵢ + ρⱼ)), Eqs. 8–9.
+            let pi = self.alpha_h * dot.min(0.0) * (i.c[l] + j.c[l])
+                / ((r2 + self.theta_h2) * (i.rho[l] + j.rho[l]));
+            let momentum = gradient * (i.pressure_term[l] + j.pressure_term[l] + pi);
+            sum_x[l] -= dx * momentum * j.mass[l];
+            sum_z[l] -= dz * momentum * j.mass[l];
+            sum_continuity[l] += j.volume[l] * (gradient * dot);
+        }
+    }
+}
+
+/// Dρᵢ/Dt = ρᵢ × the continuity sum (Eq. 7's factor ρᵢ, taken out of the pair sum).
+fn times_density(rates: &mut [Rates], rho: &[Real]) {
     rates
         .par_iter_mut()
-        .zip(view.rho.par_iter())
+        .zip(rho.par_iter())
         .with_min_len(512)
         .for_each(|(rates, rho)| rates.drho *= rho);
 }
@@ -607,6 +711,22 @@ mod tests {
         assert_rates_match(&s, &exact);
     }
 
+    /// The lanes (`scheme.pair_kernels: Lanes`) sum the same law in f32: equal to f32's
+    /// precision (a few 10⁻⁷ per term, summed over ~50 neighbours with cancellation), and
+    /// not to the reference's 1e-9.
+    #[test]
+    fn the_rates_in_lanes_equal_eqs_6_to_9_to_f32_precision() {
+        let (s, fluid, viscosity) = rates(true, &["scheme.pair_kernels=Lanes"]);
+        assert!(!s.ghosts.pos.is_empty());
+        let exact = brute_force(&s, &fluid, &viscosity);
+        assert_rates_within(&s, &exact, 2e-6);
+        let off = std::panic::catch_unwind(|| assert_rates_within(&s, &exact, 1e-9));
+        assert!(
+            off.is_err(),
+            "the lanes agree to 1e-9: are they in lanes at all?"
+        );
+    }
+
     /// The continuity's pressure jump in [`brute_force_riemann`].
     #[derive(Clone, Copy)]
     enum Jump {
@@ -688,6 +808,11 @@ mod tests {
 
     /// `rates` against `exact` particle by particle, to 1e-9 of the largest of each.
     fn assert_rates_match(s: &Snapshot, exact: &[(Vec2, Real)]) {
+        assert_rates_within(s, exact, 1e-9);
+    }
+
+    /// `rates` against `exact` particle by particle, to `tolerance` of the largest of each.
+    fn assert_rates_within(s: &Snapshot, exact: &[(Vec2, Real)], tolerance: Real) {
         let acc_scale = exact.iter().fold(0.0, |m: Real, e| m.max(e.0.length()));
         let drho_scale = exact.iter().fold(0.0, |m: Real, e| m.max(e.1.abs()));
         assert!(
@@ -696,12 +821,12 @@ mod tests {
         );
         for (i, ((acc, drho), rates)) in exact.iter().zip(&s.store.rates).enumerate() {
             assert!(
-                (rates.acc - *acc).length() < 1e-9 * acc_scale,
+                (rates.acc - *acc).length() < tolerance * acc_scale,
                 "particle {i}: Du/Dt {} against {acc}",
                 rates.acc
             );
             assert!(
-                (rates.drho - drho).abs() < 1e-9 * drho_scale,
+                (rates.drho - drho).abs() < tolerance * drho_scale,
                 "particle {i}: Dρ/Dt {} against {drho}",
                 rates.drho
             );

@@ -16,6 +16,7 @@
 //! | `equation_of_state.rs`   | [`TaitEquationOfStatePlugin`] | `EvalSet::EquationOfState`         | always             |
 //! | `continuity_momentum.rs` | [`ContinuityMomentumPlugin`] | `EvalSet::Rates`                    | always (Π with `viscosity`) |
 //! | `body_force.rs`          | [`BodyForcePlugin`]        | `EvalSet::Forces`                     | always             |
+//! | `pair_kernels.rs`        | [`PairLanesPlugin`]        | `SearchSet::Lists` (the rates and APD then sum in lanes) | `pair_kernels: Lanes` |
 //! | `laminar_viscosity.rs`   | [`LaminarViscosityPlugin`] | (in the rates' pair loop)            | `laminar_viscosity` |
 //! | `riemann_solver.rs`      | [`RiemannSolverPlugin`]    | (in the rates' pair loop)             | `riemann_solver`   |
 //! | `predictor_corrector.rs` | [`PredictorCorrectorPlugin`] | `StepSet::Predict`, `Correct`       | always             |
@@ -39,6 +40,7 @@ pub mod free_slip_walls;
 pub mod free_surface;
 pub mod laminar_viscosity;
 pub mod neighbour_grid;
+pub mod pair_kernels;
 pub mod predictor_corrector;
 pub mod pressure_sensors;
 pub mod riemann_solver;
@@ -59,6 +61,7 @@ pub use free_slip_walls::FreeSlipWallsPlugin;
 pub use free_surface::FreeSurfacePlugin;
 pub use laminar_viscosity::LaminarViscosityPlugin;
 pub use neighbour_grid::NeighbourGridPlugin;
+pub use pair_kernels::PairLanesPlugin;
 pub use predictor_corrector::PredictorCorrectorPlugin;
 pub use pressure_sensors::PressureSensorsPlugin;
 pub use riemann_solver::RiemannSolverPlugin;
@@ -77,6 +80,7 @@ pub fn stock_blocks() -> Vec<BlockEntry> {
     vec![
         BlockEntry::of::<free_slip_walls::WallPressure>(),
         BlockEntry::of::<continuity_momentum::ArtificialViscosity>(),
+        BlockEntry::of::<pair_kernels::PairKernels>(),
         BlockEntry::of::<free_surface::FreeSurfaceDetection>(),
         BlockEntry::of::<density_diffusion::DensityDiffusionSpec>(),
         BlockEntry::of::<laminar_viscosity::LaminarViscositySpec>(),

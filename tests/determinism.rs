@@ -7,7 +7,11 @@ use slosh_ecs::prelude::*;
 mod common;
 
 fn state_hash(threads: usize) -> u64 {
-    let scene = common::coarse_case1(&[]);
+    state_hash_of(threads, &[])
+}
+
+fn state_hash_of(threads: usize, overrides: &[&str]) -> u64 {
+    let scene = common::coarse_case1(overrides);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -24,4 +28,17 @@ fn identical_state_for_one_and_two_threads_and_repeated_runs() {
     let one = state_hash(1);
     assert_eq!(one, state_hash(1), "two runs with one thread differ");
     assert_eq!(one, state_hash(2), "one and two threads differ");
+}
+
+#[test]
+fn identical_state_for_one_and_two_threads_with_the_pair_kernels_in_lanes() {
+    let lanes = ["scheme.pair_kernels=Lanes"];
+    let one = state_hash_of(1, &lanes);
+    assert_eq!(
+        one,
+        state_hash_of(1, &lanes),
+        "two runs with one thread differ"
+    );
+    assert_eq!(one, state_hash_of(2, &lanes), "one and two threads differ");
+    assert_ne!(one, state_hash(1), "the lanes are not in use");
 }

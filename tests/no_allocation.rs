@@ -40,9 +40,22 @@ fn allocations(
     warm_up: impl FnOnce(&mut Simulation) + Send,
     counted: impl FnOnce(&mut Simulation) + Send,
 ) -> u64 {
+    allocations_with(&[], warm_up, counted)
+}
+
+/// [`allocations`] with `overrides` on the scene.
+fn allocations_with(
+    overrides: &[&str],
+    warm_up: impl FnOnce(&mut Simulation) + Send,
+    counted: impl FnOnce(&mut Simulation) + Send,
+) -> u64 {
     let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let scene = common::coarse_case1(&["probes=[(name: \"left\", x: -0.815, width: 0.02), \
-             (name: \"column\", x: -0.815, width: 0.02, surface: Connected(gap: 2.0))]"]);
+    let mut all = vec![
+        "probes=[(name: \"left\", x: -0.815, width: 0.02), \
+             (name: \"column\", x: -0.815, width: 0.02, surface: Connected(gap: 2.0))]",
+    ];
+    all.extend_from_slice(overrides);
+    let scene = common::coarse_case1(&all);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(2)
         .build()
@@ -65,6 +78,13 @@ fn steady_steps_do_not_allocate() {
 
 /// Widens the skin to three times its width (the calm flow narrows it back at the next
 /// step), then runs 20 steps.
+#[test]
+fn steady_steps_in_lanes_do_not_allocate() {
+    let lanes = ["scheme.pair_kernels=Lanes"];
+    let during = allocations_with(&lanes, |_| {}, |sim| sim.run_steps(200).unwrap());
+    assert_eq!(during, 0, "{during} allocations in 200 steady steps");
+}
+
 fn widen_and_step(sim: &mut Simulation) {
     let mut grid = sim.world.resource_mut::<NeighbourGrid>();
     let wide = 3.0 * grid.skin;

@@ -39,11 +39,14 @@ use crate::math::{Point, Real, Vec2, narrow2, wide};
 use crate::particles::{FieldView, GhostParticles};
 use crate::tank::Tank;
 use bevy_ecs::prelude::*;
+pub use clusters::ClusterPairs;
 use column_schedule::ColumnSchedule;
 use lists::{ListBlock, ListBounds, ListBuffer, ListEntry};
 use std::sync::{Mutex, PoisonError};
 
+pub mod clusters;
 mod column_schedule;
+pub mod lanes;
 #[macro_use]
 mod lists;
 

@@ -1,0 +1,316 @@
+//! Pair sums in 16 f32 lanes over the cluster pairs of [`ClusterPairs`]: four particles of a
+//! cluster against four of a partner per kernel call (lane 4m + n: member m of the own
+//! cluster, member n of the partner), for the pair passes of `scheme.pair_kernels: Lanes`.
+//!
+//! A pass supplies its pair law ([`PairLaw`]: what a lane adds to each of its `N` sums) and
+//! gets, for every fluid particle, its sums over every neighbour (fluid and ghosts) in f64.
+//! The state stays f64; the lanes read it packed per cluster in f32 ([`Packed`]), positions
+//! relative to the cluster's anchor, so that a separation keeps the precision of an f64 one
+//! to ~10⁻⁷ of a spacing. Each particle's lanes are summed in a fixed order (partners in list
+//! order, then its four lanes pairwise in f64), so the result is the same on any thread count.
+//!
+//! The driver is compiled three times, for AVX-512, for AVX2 + FMA and portably, and the
+//! fastest the CPU has runs ([`LaneTarget::detect`]). Rust never fuses a multiply and an add
+//! on its own, so the three perform the same IEEE operations in every lane and give the same
+//! bits (tested): a run does not depend on the machine's vector width.
+
+use super::clusters::{CLUSTER, ClusterPairs, ClusterSet, NO_SLOT};
+use crate::particles::FieldView;
+use bevy_ecs::prelude::*;
+use rayon::prelude::*;
+
+/// Lanes of one kernel call: four particles against four.
+pub const LANES: usize = CLUSTER * CLUSTER;
+
+/// The instruction set the lanes are compiled for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LaneTarget {
+    /// x86-64 with AVX-512 (F, DQ, VL): a lane array in one register.
+    Avx512,
+    /// x86-64 with AVX2 and FMA: two registers.
+    Avx2,
+    /// Whatever the build's target has.
+    Portable,
+}
+
+impl LaneTarget {
+    /// The widest the running CPU has.
+    pub fn detect() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f")
+                && std::arch::is_x86_feature_detected!("avx512dq")
+                && std::arch::is_x86_feature_detected!("avx512vl")
+            {
+                return Self::Avx512;
+            }
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
+                return Self::Avx2;
+            }
+        }
+        Self::Portable
+    }
+
+    /// Every target the running CPU can execute, widest first (for the tests).
+    pub fn available() -> Vec<Self> {
+        let best = Self::detect();
+        [Self::Avx512, Self::Avx2, Self::Portable]
+            .into_iter()
+            .skip_while(|t| *t != best)
+            .collect()
+    }
+}
+
+/// Four particles' fields as the lanes read them: positions relative to the cluster's
+/// anchor, velocities, and the sides of the rates' pair term (p/ρ², m/ρ).
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(16))]
+pub struct Packed {
+    x: [f32; CLUSTER],
+    z: [f32; CLUSTER],
+    u: [f32; CLUSTER],
+    w: [f32; CLUSTER],
+    rho: [f32; CLUSTER],
+    c: [f32; CLUSTER],
+    pressure_term: [f32; CLUSTER],
+    mass: [f32; CLUSTER],
+    volume: [f32; CLUSTER],
+}
+
+/// A cluster's fields spread over the lanes: for the own cluster each member four times
+/// (lane 4m + n: member m), for a partner its four members repeated (member n).
+pub struct Lanes {
+    /// x relative to the cluster's anchor \[m\].
+    pub x: [f32; LANES],
+    /// z relative to the cluster's anchor \[m\].
+    pub z: [f32; LANES],
+    /// Velocity, x [m/s].
+    pub u: [f32; LANES],
+    /// Velocity, z [m/s].
+    pub w: [f32; LANES],
+    /// Density [kg/m³].
+    pub rho: [f32; LANES],
+    /// Sound speed [m/s].
+    pub c: [f32; LANES],
+    /// p/ρ², the pressure term of Eq. 6.
+    pub pressure_term: [f32; LANES],
+    /// Mass [kg/m].
+    pub mass: [f32; LANES],
+    /// m/ρ \[m²\].
+    pub volume: [f32; LANES],
+}
+
+impl Lanes {
+    #[inline(always)]
+    fn spread(p: &Packed, lane: impl Fn(usize) -> usize + Copy) -> Self {
+        let f = |v: &[f32; CLUSTER]| std::array::from_fn(|l| v[lane(l)]);
+        Self {
+            x: f(&p.x),
+            z: f(&p.z),
+            u: f(&p.u),
+            w: f(&p.w),
+            rho: f(&p.rho),
+            c: f(&p.c),
+            pressure_term: f(&p.pressure_term),
+            mass: f(&p.mass),
+            volume: f(&p.volume),
+        }
+    }
+
+    /// The own cluster: lane 4m + n holds member m.
+    #[inline(always)]
+    fn members(p: &Packed) -> Self {
+        Self::spread(p, |l| l / CLUSTER)
+    }
+
+    /// A partner: lane 4m + n holds member n (one 128-bit broadcast per field).
+    #[inline(always)]
+    fn partners(p: &Packed) -> Self {
+        Self::spread(p, |l| l % CLUSTER)
+    }
+}
+
+/// What a pass sums in lanes: `N` sums per particle.
+pub trait PairLaw<const N: usize>: Copy + Send + Sync {
+    /// Adds to each of `sums` what the pairs of the lanes contribute to the own cluster's
+    /// members: `i` the own cluster, `j` the partner, `dx`, `dz` the
+    /// separations rᵢ − rⱼ. A lane outside the support (or at r = 0: a particle against
+    /// itself, padding) must add zero; written without branches, the loop vectorises.
+    fn add(
+        &self,
+        i: &Lanes,
+        j: &Lanes,
+        dx: &[f32; LANES],
+        dz: &[f32; LANES],
+        sums: &mut [[f32; LANES]; N],
+    );
+}
+
+/// The lanes' instruction set and the clusters packed for the running pass, shared by the
+/// passes in lanes (no allocation once grown): present when `scheme.pair_kernels: Lanes`.
+#[derive(Resource, Debug)]
+pub struct PairLanes {
+    target: LaneTarget,
+    fluid: Vec<Packed>,
+    ghosts: Vec<Packed>,
+}
+
+impl PairLanes {
+    /// Lanes compiled for `target`, nothing packed yet.
+    pub fn new(target: LaneTarget) -> Self {
+        Self {
+            target,
+            fluid: Vec::new(),
+            ghosts: Vec::new(),
+        }
+    }
+
+    /// The instruction set in use.
+    pub fn target(&self) -> LaneTarget {
+        self.target
+    }
+
+    /// Packs both sets of `clusters` from the fields now, then sums `law` over every pair
+    /// of every fluid cluster into `out`: `N` sums per member, in cluster order
+    /// ([`ClusterPairs::position_of_slot`] maps a store slot to its entry).
+    pub fn sum<L: PairLaw<N>, const N: usize>(
+        &mut self,
+        clusters: &ClusterPairs,
+        fluid: &FieldView<'_>,
+        ghosts: &FieldView<'_>,
+        law: L,
+        out: &mut Vec<[f64; N]>,
+    ) {
+        pack(&clusters.fluid, fluid, &mut self.fluid);
+        pack(&clusters.ghosts, ghosts, &mut self.ghosts);
+        out.resize(clusters.fluid.len() * CLUSTER, [0.0; N]);
+        let pass = Pass {
+            clusters,
+            fluid: &self.fluid,
+            ghosts: &self.ghosts,
+            law,
+        };
+        let target = self.target;
+        out.par_chunks_mut(CLUSTER * CLUSTERS_PER_TASK)
+            .enumerate()
+            .for_each(|(t, out)| pass.run(target, t * CLUSTERS_PER_TASK, out));
+    }
+}
+
+/// A cluster's padding member: far from everything (so outside every support), massless.
+const PAD_OFFSET: f32 = 1.0e3;
+
+/// Packs every cluster of `set` from `view`.
+fn pack(set: &ClusterSet, view: &FieldView<'_>, out: &mut Vec<Packed>) {
+    out.resize(set.len(), Packed::default());
+    out.par_iter_mut()
+        .enumerate()
+        .with_min_len(64)
+        .for_each(|(a, p)| {
+            let anchor = set.anchor[a];
+            for (m, &slot) in set.slots[a * CLUSTER..(a + 1) * CLUSTER].iter().enumerate() {
+                if slot == NO_SLOT {
+                    (p.x[m], p.z[m]) = (PAD_OFFSET, PAD_OFFSET);
+                    (p.u[m], p.w[m], p.c[m], p.rho[m]) = (0.0, 0.0, 0.0, 1.0);
+                    (p.pressure_term[m], p.mass[m], p.volume[m]) = (0.0, 0.0, 0.0);
+                    continue;
+                }
+                let k = slot as usize;
+                let r = view.pos[k] - anchor;
+                let (rho, mass) = (view.rho[k], view.mass[k]);
+                (p.x[m], p.z[m]) = (r.x as f32, r.y as f32);
+                (p.u[m], p.w[m]) = (view.vel[k].x as f32, view.vel[k].y as f32);
+                p.rho[m] = rho as f32;
+                p.c[m] = view.sound_speed[k] as f32;
+                p.pressure_term[m] = (view.pressure[k] / (rho * rho)) as f32;
+                p.mass[m] = mass as f32;
+                p.volume[m] = (mass / rho) as f32;
+            }
+        });
+}
+
+/// Fluid clusters per parallel task.
+const CLUSTERS_PER_TASK: usize = 16;
+
+/// One pass's inputs.
+#[derive(Clone, Copy)]
+struct Pass<'a, L> {
+    clusters: &'a ClusterPairs,
+    fluid: &'a [Packed],
+    ghosts: &'a [Packed],
+    law: L,
+}
+
+impl<L> Pass<'_, L> {
+    /// The sums of the clusters from `first` on, as many as `out` holds, on `target`.
+    fn run<const N: usize>(self, target: LaneTarget, first: usize, out: &mut [[f64; N]])
+    where
+        L: PairLaw<N>,
+    {
+        match target {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `LaneTarget::detect` found these features on the running CPU.
+            LaneTarget::Avx512 => unsafe { self.run_avx512(first, out) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as above.
+            LaneTarget::Avx2 => unsafe { self.run_avx2(first, out) },
+            _ => self.run_lanes(first, out),
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
+    unsafe fn run_avx512<const N: usize>(self, first: usize, out: &mut [[f64; N]])
+    where
+        L: PairLaw<N>,
+    {
+        self.run_lanes(first, out)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn run_avx2<const N: usize>(self, first: usize, out: &mut [[f64; N]])
+    where
+        L: PairLaw<N>,
+    {
+        self.run_lanes(first, out)
+    }
+
+    /// The driver itself, inlined into each target's function.
+    #[inline(always)]
+    fn run_lanes<const N: usize>(self, first: usize, out: &mut [[f64; N]])
+    where
+        L: PairLaw<N>,
+    {
+        for (n, members) in out.chunks_exact_mut(CLUSTER).enumerate() {
+            let a = first + n;
+            let (fluid_partners, ghost_partners) = self.clusters.partners(a);
+            let anchor = self.clusters.fluid.anchor[a];
+            let i = Lanes::members(&self.fluid[a]);
+            let mut sums = [[0.0_f32; LANES]; N];
+            for (partners, set, packed) in [
+                (fluid_partners, &self.clusters.fluid, self.fluid),
+                (ghost_partners, &self.clusters.ghosts, self.ghosts),
+            ] {
+                for &b in partners {
+                    let b = b as usize;
+                    let offset = anchor - set.anchor[b];
+                    let (ox, oz) = (offset.x as f32, offset.y as f32);
+                    let j = Lanes::partners(&packed[b]);
+                    let dx = std::array::from_fn(|l| (i.x[l] - j.x[l]) + ox);
+                    let dz = std::array::from_fn(|l| (i.z[l] - j.z[l]) + oz);
+                    self.law.add(&i, &j, &dx, &dz, &mut sums);
+                }
+            }
+            // Member m's sums are its quarter of the lanes, added in a fixed order.
+            for (m, member) in members.iter_mut().enumerate() {
+                *member = std::array::from_fn(|s| {
+                    let q = &sums[s][CLUSTER * m..CLUSTER * (m + 1)];
+                    (q[0] as f64 + q[1] as f64) + (q[2] as f64 + q[3] as f64)
+                });
+            }
+        }
+    }
+}

@@ -1,0 +1,147 @@
+//! Which pair kernels the pair passes use, `scheme.pair_kernels`: `Reference` (the default),
+//! the scalar f64 pair loops over the neighbour lists, or `Lanes`, 16 f32 lanes over clusters
+//! of four particles (the driver `src/neighbours/lanes.rs`, the relation
+//! `src/neighbours/clusters.rs`), for the rates (`continuity_momentum.rs`, Eqs. 6–9) and
+//! APD's sums (`apd.rs`, Eqs. 10–11).
+//!
+//! What changes against the reference, and why it is allowed (issue 27's rules): the state
+//! stays f64; inside the kernels the separations, kernel values and pair terms are f32,
+//! summed per particle in a fixed order and added to the f64 state. Every pair is evaluated
+//! from both sides, so no sum is shared between particles: no scatter, no schedule, the same
+//! bits on any thread count and any vector width. The measured agreement with the
+//! reference is in docs/performance.md.
+//!
+//! Only the paper's pair law is in lanes: a scene with the Riemann solver or the laminar
+//! term keeps the reference (the scene check says so); APD's sums taken in the free-surface
+//! pass (`shifting.pass: WithFreeSurface`) and the layer's normals stay scalar.
+
+use super::laminar_viscosity::LaminarViscositySpec;
+use super::neighbour_grid::build_neighbour_lists;
+use super::riemann_solver::RiemannSolverSpec;
+use crate::neighbours::ClusterPairs;
+use crate::neighbours::lanes::{LaneTarget, PairLanes};
+use crate::particles::GhostParticles;
+use crate::prelude::*;
+use crate::scene::{Findings, Form, SceneBlock, Section};
+
+/// Which pair kernels the rates use, `scheme.pair_kernels`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize)]
+pub enum PairKernels {
+    /// The scalar f64 pair loop over the neighbour lists: the reference.
+    #[default]
+    Reference,
+    /// f32 lanes over clusters of four: equal to the reference within the tolerance stated
+    /// in docs/performance.md, several times faster on a CPU with vectors.
+    Lanes,
+}
+
+impl SceneBlock for PairKernels {
+    const NAME: &'static str = "pair_kernels";
+    const SECTION: Section = Section::Scheme;
+    const FORM: Form = Form::Plain;
+
+    fn check(&self, scene: &Scene, findings: &mut Findings) {
+        if *self != PairKernels::Lanes {
+            return;
+        }
+        for (present, block) in [
+            (scene.get::<RiemannSolverSpec>().is_some(), "riemann_solver"),
+            (
+                scene.get::<LaminarViscositySpec>().is_some(),
+                "laminar_viscosity",
+            ),
+        ] {
+            if present {
+                findings.error(
+                    Self::path(""),
+                    format!(
+                        "Lanes has the paper's pair law only; with scheme.{block} use Reference"
+                    ),
+                );
+            }
+        }
+    }
+
+    fn plugin(&self, _scene: &Scene) -> Option<Box<dyn Plugin>> {
+        (*self == PairKernels::Lanes).then(|| Box::new(PairLanesPlugin) as Box<dyn Plugin>)
+    }
+}
+
+/// Builds the cluster pairs with the neighbour lists; the pair passes that have lanes find
+/// them and [`PairLanes`] and sum in lanes.
+pub struct PairLanesPlugin;
+
+impl Plugin for PairLanesPlugin {
+    fn build(&self, sim: &mut Simulation) {
+        sim.insert_resource(ClusterPairs::default());
+        sim.insert_resource(PairLanes::new(LaneTarget::detect()));
+        sim.add_systems(
+            NeighbourSearch,
+            build_cluster_pairs
+                .after(build_neighbour_lists)
+                .in_set(SearchSet::Lists),
+        );
+    }
+}
+
+/// Rebuilds the clusters and their partners whenever the neighbour grid was rebuilt.
+pub fn build_cluster_pairs(
+    mut clusters: ResMut<ClusterPairs>,
+    grid: Res<NeighbourGrid>,
+    store: Res<ParticleStore>,
+    ghosts: Res<GhostParticles>,
+) {
+    if grid.rebuilt {
+        clusters.build(
+            &store.pos,
+            &ghosts.pos,
+            grid.support,
+            grid.support + grid.skin,
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::systems::test_cloud;
+
+    /// The state after `steps` steps of the coarse perturbed cloud with the lanes compiled
+    /// for `target`.
+    fn state_after(target: LaneTarget, steps: u64) -> u64 {
+        let scene = test_cloud::scene(&["scheme.pair_kernels=Lanes"]);
+        let mut sim = Simulation::from_scene(&scene);
+        sim.insert_resource(PairLanes::new(target));
+        test_cloud::perturb(&mut sim, 0.2, 0.3, 0.5);
+        sim.run_steps(steps).unwrap_or_else(|d| panic!("{d}"));
+        sim.state_hash()
+    }
+
+    #[test]
+    fn every_instruction_set_gives_the_same_bits() {
+        let targets = LaneTarget::available();
+        assert!(targets.contains(&LaneTarget::Portable));
+        let portable = state_after(LaneTarget::Portable, 30);
+        for target in targets {
+            assert_eq!(state_after(target, 30), portable, "{target:?}");
+        }
+    }
+
+    #[test]
+    fn lanes_with_a_pair_law_they_do_not_have_are_an_error_naming_the_field() {
+        let text = include_str!("../scenes/hydrostatic.ron");
+        let scheme = crate::scene::shipped_scheme("low_dissipation.ron");
+        let error = crate::scene::load_str_with_scheme(
+            text,
+            "hydrostatic.ron",
+            Some(&scheme),
+            &["scheme.pair_kernels=Lanes".to_string()],
+        )
+        .expect_err("the Riemann solver has no lanes");
+        let message = error.to_string();
+        assert!(
+            message.contains("scheme.pair_kernels") && message.contains("riemann_solver"),
+            "{message}"
+        );
+    }
+}
