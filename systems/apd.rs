@@ -34,7 +34,7 @@
 //! walks its pairs once fewer (docs/notes/performance-journal.md).
 
 use crate::clock::SimClock;
-use crate::neighbours::lanes::{LANES, Lanes, PairLanes, PairLaw};
+use crate::neighbours::lanes::{LANES, LaneFields, PairLanes, PairLaw, by_slot, quintic_terms};
 use crate::neighbours::{ClusterPairs, NeighbourGrid};
 use crate::particles::{ParticleShifts, ParticleStore, Phase, SlotScratch};
 use crate::prelude::*;
@@ -298,8 +298,8 @@ impl PairLaw<7> for ApdLaw {
     #[inline(always)]
     fn add(
         &self,
-        i: &Lanes,
-        j: &Lanes,
+        i: &LaneFields,
+        j: &LaneFields,
         dx: &[f32; LANES],
         dz: &[f32; LANES],
         sums: &mut [[f32; LANES]; 7],
@@ -317,11 +317,11 @@ impl PairLaw<7> for ApdLaw {
                 let t2 = t * t;
                 t2 * t2 * t
             };
-            let w = on
-                * self.sigma
-                * (pow5((3.0 - q).max(0.0)) - 6.0 * pow5((2.0 - q).max(0.0))
-                    + 15.0 * pow5((1.0 - q).max(0.0)));
-            let inverse_cube = on / (r * r * r);
+            let [t3, t2, t1] = quintic_terms(q);
+            let w = on * self.sigma * (pow5(t3) - 6.0 * pow5(t2) + 15.0 * pow5(t1));
+            // Floored so that a particle a round-off away from its own ghost (r³ below
+            // f32's range) stays finite, as in f64; the shift cap bounds it.
+            let inverse_cube = on / (r * r * r).max(f32::MIN_POSITIVE);
             push_x[l] += dx * inverse_cube;
             push_z[l] += dz * inverse_cube;
             du_x[l] += (i.u[l] - j.u[l]) * w;
@@ -411,20 +411,18 @@ pub fn apd_sums(
         // `scheme.pair_kernels: Lanes`.
         let law = ApdLaw::new(&kernel, local);
         lanes.sum(&clusters, &view, &ghost_view, law, &mut lane_sums);
-        let lane_sums = &*lane_sums;
-        sums.par_iter_mut()
-            .zip(clusters.position_of_slot.par_iter())
-            .with_min_len(512)
-            .for_each(|(s, &k)| {
-                let [px, pz, ux, uz, dist, w, count] = lane_sums[k as usize];
-                *s = ApdSum {
-                    push: Vec2::new(px as Real, pz as Real),
-                    du: Vec2::new(ux as Real, uz as Real),
-                    dist: dist as Real,
-                    w: w as Real,
-                    count: count as Real,
-                };
-            });
+        by_slot(
+            &clusters,
+            &lane_sums,
+            sums,
+            |[px, pz, ux, uz, dist, w, count]| ApdSum {
+                push: Vec2::new(px as Real, pz as Real),
+                du: Vec2::new(ux as Real, uz as Real),
+                dist: dist as Real,
+                w: w as Real,
+                count: count as Real,
+            },
+        );
     } else {
         // Every sum of Eq. 10 and Eq. 11 is symmetric (Σr, N, ΣW) or antisymmetric (Σrᵢⱼ/r³,
         // Σ(uᵢ − uⱼ)W) in the pair: each fluid pair is evaluated once, for both particles.

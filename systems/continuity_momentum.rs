@@ -11,7 +11,9 @@
 //!   2017): −2 Σⱼ mⱼ P*/(ρᵢρⱼ) ∇ᵢWᵢⱼ and 2ρᵢ Σⱼ (mⱼ/ρⱼ)(uᵢ − u*)·∇ᵢWᵢⱼ, Π still added
 //!   where the scene has it.
 //!
-//! Each fluid pair is evaluated once for both particles (`NeighbourGrid::for_each_pair`).
+//! Each fluid pair is evaluated once for both particles (`NeighbourGrid::for_each_pair`);
+//! with `scheme.pair_kernels: Lanes` the same law runs in f32 lanes from both sides
+//! (`systems/pair_kernels.rs`).
 //! Neighbours are fluid particles and wall ghosts alike. Body forces are added afterwards, in
 //! `EvalSet::Forces`.
 
@@ -21,7 +23,7 @@ use super::laminar_viscosity::{
 use super::riemann_solver::{RiemannContinuity, RiemannSolver, SurfacePairs};
 use crate::fluid::Fluid;
 use crate::neighbours::ClusterPairs;
-use crate::neighbours::lanes::{LANES, Lanes, PairLanes, PairLaw};
+use crate::neighbours::lanes::{LANES, LaneFields, PairLanes, PairLaw, by_slot, quintic_terms};
 use crate::particles::{ParticleStore, Phase, Rates, SlotScratch};
 use crate::prelude::*;
 use crate::scene::{Findings, SceneBlock, Section};
@@ -353,24 +355,18 @@ pub fn continuity_momentum(
         ghosts,
         fluid,
     } = neighbourhood;
+    // `scheme.pair_kernels: Lanes`: the paper's pair law only (the scene check warns).
+    let lanes = lanes.filter(|_| laminar.is_none() && riemann.is_none());
     if let Some((mut lanes, clusters)) = lanes {
-        // `scheme.pair_kernels: Lanes`: the paper's pair law only (the scene check).
-        debug_assert!(laminar.is_none() && riemann.is_none());
         let (view, out) = store.split();
         let law = RatesLaw::new(&fluid, &viscosity);
         lanes.sum(&clusters, &view, &ghosts.fields(), law, &mut lane_sums);
-        let sums = &*lane_sums;
-        out.rates
-            .par_iter_mut()
-            .zip(clusters.position_of_slot.par_iter())
-            .with_min_len(512)
-            .for_each(|(r, &k)| {
-                let [ax, az, continuity] = sums[k as usize];
-                *r = Rates {
-                    acc: Vec2::new(ax as Real, az as Real),
-                    drho: continuity as Real,
-                };
-            });
+        by_slot(&clusters, &lane_sums, out.rates, |[ax, az, continuity]| {
+            Rates {
+                acc: Vec2::new(ax as Real, az as Real),
+                drho: continuity as Real,
+            }
+        });
         times_density(out.rates, view.rho);
         return;
     }
@@ -451,8 +447,8 @@ impl PairLaw<3> for RatesLaw {
     #[inline(always)]
     fn add(
         &self,
-        i: &Lanes,
-        j: &Lanes,
+        i: &LaneFields,
+        j: &LaneFields,
         dx: &[f32; LANES],
         dz: &[f32; LANES],
         sums: &mut [[f32; LANES]; 3],
@@ -470,8 +466,8 @@ impl PairLaw<3> for RatesLaw {
                 let t2 = t * t;
                 t2 * t2
             };
-            let shape = pow4((3.0 - q).max(0.0)) - 6.0 * pow4((2.0 - q).max(0.0))
-                + 15.0 * pow4((1.0 - q).max(0.0));
+            let [t3, t2, t1] = quintic_terms(q);
+            let shape = pow4(t3) - 6.0 * pow4(t2) + 15.0 * pow4(t1);
             // ∇ᵢWᵢⱼ = rᵢⱼ W′(r)/r.
             let gradient = if inside {
                 self.derivative * shape / r

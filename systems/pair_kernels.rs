@@ -11,9 +11,13 @@
 //! bits on any thread count and any vector width. The measured agreement with the
 //! reference is in docs/performance.md.
 //!
-//! Only the paper's pair law is in lanes: a scene with the Riemann solver or the laminar
-//! term keeps the reference (the scene check says so); APD's sums taken in the free-surface
-//! pass (`shifting.pass: WithFreeSurface`) and the layer's normals stay scalar.
+//! Only the paper's pair law is in lanes: with the Riemann solver or the laminar term the
+//! rates keep the reference loop (the scene check warns). APD's sums run in lanes in either
+//! pass; with `shifting.pass: WithFreeSurface` the neighbour count the free-surface
+//! classification reads is then theirs, which can differ from the f64 test by one for a
+//! pair on the support's edge. The free-surface count's own pass, VXSPH, the density filter,
+//! the layer's normals and the wall loads stay scalar f64 (so the loads balance the rates'
+//! wall forces to f32's precision, not to round-off).
 
 use super::laminar_viscosity::LaminarViscositySpec;
 use super::neighbour_grid::build_neighbour_lists;
@@ -30,8 +34,8 @@ pub enum PairKernels {
     /// The scalar f64 pair loop over the neighbour lists: the reference.
     #[default]
     Reference,
-    /// f32 lanes over clusters of four: equal to the reference within the tolerance stated
-    /// in docs/performance.md, several times faster on a CPU with vectors.
+    /// f32 lanes over clusters of four: equal to the reference within the tolerance measured
+    /// in docs/performance.md, about twice as fast on Case 1 on a CPU with AVX-512.
     Lanes,
 }
 
@@ -52,10 +56,11 @@ impl SceneBlock for PairKernels {
             ),
         ] {
             if present {
-                findings.error(
+                findings.warn(
                     Self::path(""),
                     format!(
-                        "Lanes has the paper's pair law only; with scheme.{block} use Reference"
+                        "the rates' lanes have the paper's pair law only: with scheme.{block} \
+                         the rates keep the reference loop (APD's sums still run in lanes)"
                     ),
                 );
             }
@@ -128,20 +133,23 @@ mod tests {
     }
 
     #[test]
-    fn lanes_with_a_pair_law_they_do_not_have_are_an_error_naming_the_field() {
+    fn lanes_with_a_pair_law_they_do_not_have_warn_naming_the_field() {
         let text = include_str!("../scenes/hydrostatic.ron");
         let scheme = crate::scene::shipped_scheme("low_dissipation.ron");
-        let error = crate::scene::load_str_with_scheme(
-            text,
-            "hydrostatic.ron",
-            Some(&scheme),
-            &["scheme.pair_kernels=Lanes".to_string()],
-        )
-        .expect_err("the Riemann solver has no lanes");
-        let message = error.to_string();
+        let lanes = ["scheme.pair_kernels=Lanes".to_string()];
+        let loaded = crate::scene::load_str_with_scheme(text, "x.ron", Some(&scheme), &lanes)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let warned = loaded
+            .warnings
+            .iter()
+            .any(|w| w.field == "scheme.pair_kernels" && w.message.contains("riemann_solver"));
+        assert!(warned, "{:?}", loaded.warnings);
+        let plain = crate::scene::load_str(text, "x.ron", &lanes).unwrap();
+        let ours = |w: &&crate::scene::Finding| w.field == "scheme.pair_kernels";
         assert!(
-            message.contains("scheme.pair_kernels") && message.contains("riemann_solver"),
-            "{message}"
+            !plain.warnings.iter().any(|w| ours(&w)),
+            "{:?}",
+            plain.warnings
         );
     }
 }

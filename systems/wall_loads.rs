@@ -8,7 +8,8 @@
 //! the same term the rates sum). It is taken in the corrector's evaluation, whose rates
 //! advance the step, so that the momentum balance of the fluid,
 //! Σ mᵢ (uᵢⁿ⁺¹ − uᵢⁿ)/Δt = −F + Σ mᵢ fᵢ, holds to round-off (with no correction moving the
-//! velocities after the corrector). The pair forces lie along rᵢ − r_g, so their moment
+//! velocities after the corrector; with `scheme.pair_kernels: Lanes` the rates' wall forces
+//! are f32 lanes and the balance holds to their precision). The pair forces lie along rᵢ − r_g, so their moment
 //! about the pivot, M = Σ (rᵢ − r_P) × (−mᵢ aᵢ_g), does not depend on where along that line
 //! each acts. A ghost mirrored across one wall loads that wall; a corner ghost loads the
 //! side wall with its force's x part and the bottom or roof with its z part.

@@ -76,8 +76,6 @@ fn steady_steps_do_not_allocate() {
     assert_eq!(during, 0, "{during} allocations in 200 steady steps");
 }
 
-/// Widens the skin to three times its width (the calm flow narrows it back at the next
-/// step), then runs 20 steps.
 #[test]
 fn steady_steps_in_lanes_do_not_allocate() {
     let lanes = ["scheme.pair_kernels=Lanes"];
@@ -85,6 +83,8 @@ fn steady_steps_in_lanes_do_not_allocate() {
     assert_eq!(during, 0, "{during} allocations in 200 steady steps");
 }
 
+/// Widens the skin to three times its width (the calm flow narrows it back at the next
+/// step), then runs 20 steps.
 fn widen_and_step(sim: &mut Simulation) {
     let mut grid = sim.world.resource_mut::<NeighbourGrid>();
     let wide = 3.0 * grid.skin;

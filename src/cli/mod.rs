@@ -80,8 +80,8 @@ pub enum Command {
     },
 }
 
-/// Reads the `--scheme` file of `validate` or `study` and has every shipped scene use it;
-/// the error is the one-line message for exit code 2.
+/// Reads the `--scheme` file of `validate` or `study` and has every shipped scene use it and
+/// then the `--set` overrides; the error is the one-line message for exit code 2.
 fn use_for_bundled(path: Option<&std::path::Path>, overrides: &[String]) -> Result<(), String> {
     let scheme = path
         .map(crate::scene::SchemeFile::read)

@@ -1,6 +1,6 @@
 //! Clusters of four nearby particles and, for each fluid cluster, the clusters within reach:
 //! the neighbour relation of the pair kernels in lanes (`scheme.pair_kernels: Lanes`,
-//! `systems/rates_in_lanes.rs`).
+//! `systems/pair_kernels.rs`).
 //!
 //! A pair kernel in 16 lanes evaluates four particles of one cluster against four of
 //! another at once. Filling the lanes from per-particle lists costs a gather and a scatter
@@ -144,7 +144,7 @@ impl ClusterSet {
 }
 
 /// The fluid's and the ghosts' clusters and each fluid cluster's partners within reach, as
-/// a resource (inserted by `systems/rates_in_lanes.rs`).
+/// a resource (inserted by `systems/pair_kernels.rs`).
 #[derive(Resource, Default, Debug)]
 pub struct ClusterPairs {
     /// The fluid particles' clusters.
@@ -223,15 +223,6 @@ impl ClusterPairs {
         );
         (&self.partners[start..ghost], &self.partners[ghost..end])
     }
-
-    /// Listed cluster pairs (fluid–fluid, fluid–ghost), each pair of clusters counted from
-    /// both sides for the fluid ones.
-    pub fn listed(&self) -> (usize, usize) {
-        let ghosts: usize = (0..self.fluid.len())
-            .map(|a| (self.start[a + 1] - self.ghost_start[a]) as usize)
-            .sum();
-        (self.partners.len() - ghosts, ghosts)
-    }
 }
 
 #[cfg(test)]
@@ -285,7 +276,7 @@ mod tests {
             }
         }
         // Compact clusters: far fewer lanes than an all-pairs list would have.
-        let (pairs, _) = c.listed();
+        let pairs: usize = (0..c.fluid.len()).map(|a| c.partners(a).0.len()).sum();
         assert!(pairs * CLUSTER * CLUSTER < 6 * 50 * fluid.len(), "{pairs}");
     }
 }

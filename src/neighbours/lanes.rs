@@ -38,15 +38,16 @@ impl LaneTarget {
     pub fn detect() -> Self {
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx512f")
+            let avx2 = std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma");
+            if avx2
+                && std::arch::is_x86_feature_detected!("avx512f")
                 && std::arch::is_x86_feature_detected!("avx512dq")
                 && std::arch::is_x86_feature_detected!("avx512vl")
             {
                 return Self::Avx512;
             }
-            if std::arch::is_x86_feature_detected!("avx2")
-                && std::arch::is_x86_feature_detected!("fma")
-            {
+            if avx2 {
                 return Self::Avx2;
             }
         }
@@ -81,7 +82,7 @@ pub struct Packed {
 
 /// A cluster's fields spread over the lanes: for the own cluster each member four times
 /// (lane 4m + n: member m), for a partner its four members repeated (member n).
-pub struct Lanes {
+pub struct LaneFields {
     /// x relative to the cluster's anchor \[m\].
     pub x: [f32; LANES],
     /// z relative to the cluster's anchor \[m\].
@@ -102,7 +103,7 @@ pub struct Lanes {
     pub volume: [f32; LANES],
 }
 
-impl Lanes {
+impl LaneFields {
     #[inline(always)]
     fn spread(p: &Packed, lane: impl Fn(usize) -> usize + Copy) -> Self {
         let f = |v: &[f32; CLUSTER]| std::array::from_fn(|l| v[lane(l)]);
@@ -140,8 +141,8 @@ pub trait PairLaw<const N: usize>: Copy + Send + Sync {
     /// itself, padding) must add zero; written without branches, the loop vectorises.
     fn add(
         &self,
-        i: &Lanes,
-        j: &Lanes,
+        i: &LaneFields,
+        j: &LaneFields,
         dx: &[f32; LANES],
         dz: &[f32; LANES],
         sums: &mut [[f32; LANES]; N],
@@ -158,18 +159,19 @@ pub struct PairLanes {
 }
 
 impl PairLanes {
-    /// Lanes compiled for `target`, nothing packed yet.
+    /// Lanes compiled for `target`, nothing packed yet. Panics if the running CPU lacks
+    /// `target`'s instructions (see [`LaneTarget::available`]): running them would be
+    /// undefined behaviour.
     pub fn new(target: LaneTarget) -> Self {
+        assert!(
+            LaneTarget::available().contains(&target),
+            "this CPU has no {target:?} instructions"
+        );
         Self {
             target,
             fluid: Vec::new(),
             ghosts: Vec::new(),
         }
-    }
-
-    /// The instruction set in use.
-    pub fn target(&self) -> LaneTarget {
-        self.target
     }
 
     /// Packs both sets of `clusters` from the fields now, then sums `law` over every pair
@@ -199,7 +201,9 @@ impl PairLanes {
     }
 }
 
-/// A cluster's padding member: far from everything (so outside every support), massless.
+/// A cluster's padding member: far from every real particle (so outside every support of
+/// one), massless. Two padding members of different clusters may come within a support of
+/// each other; what they add goes to padding's own sums, which nobody reads.
 const PAD_OFFSET: f32 = 1.0e3;
 
 /// Packs every cluster of `set` from `view`.
@@ -229,6 +233,32 @@ fn pack(set: &ClusterSet, view: &FieldView<'_>, out: &mut Vec<Packed>) {
                 p.volume[m] = (mass / rho) as f32;
             }
         });
+}
+
+/// Writes each store slot's entry of `sums` (cluster order, as [`PairLanes::sum`] leaves
+/// them) into `out` (slot order) through `f`.
+pub fn by_slot<T: Send, const N: usize>(
+    clusters: &ClusterPairs,
+    sums: &[[f64; N]],
+    out: &mut [T],
+    f: impl Fn([f64; N]) -> T + Sync,
+) {
+    assert_eq!(
+        out.len(),
+        clusters.position_of_slot.len(),
+        "the clusters were built for another store"
+    );
+    out.par_iter_mut()
+        .zip(clusters.position_of_slot.par_iter())
+        .with_min_len(512)
+        .for_each(|(o, &k)| *o = f(sums[k as usize]));
+}
+
+/// The quintic's clamped terms (3 − q)₊, (2 − q)₊, (1 − q)₊ at q = r/h, in f32: W and W′ are
+/// their fifth and fourth powers weighted 1, −6, 15 (`kernel.rs`).
+#[inline(always)]
+pub fn quintic_terms(q: f32) -> [f32; 3] {
+    [(3.0 - q).max(0.0), (2.0 - q).max(0.0), (1.0 - q).max(0.0)]
 }
 
 /// Fluid clusters per parallel task.
@@ -288,7 +318,7 @@ impl<L> Pass<'_, L> {
             let a = first + n;
             let (fluid_partners, ghost_partners) = self.clusters.partners(a);
             let anchor = self.clusters.fluid.anchor[a];
-            let i = Lanes::members(&self.fluid[a]);
+            let i = LaneFields::members(&self.fluid[a]);
             let mut sums = [[0.0_f32; LANES]; N];
             for (partners, set, packed) in [
                 (fluid_partners, &self.clusters.fluid, self.fluid),
@@ -298,7 +328,7 @@ impl<L> Pass<'_, L> {
                     let b = b as usize;
                     let offset = anchor - set.anchor[b];
                     let (ox, oz) = (offset.x as f32, offset.y as f32);
-                    let j = Lanes::partners(&packed[b]);
+                    let j = LaneFields::partners(&packed[b]);
                     let dx = std::array::from_fn(|l| (i.x[l] - j.x[l]) + ox);
                     let dz = std::array::from_fn(|l| (i.z[l] - j.z[l]) + oz);
                     self.law.add(&i, &j, &dx, &dz, &mut sums);

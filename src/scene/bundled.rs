@@ -130,8 +130,17 @@ pub fn bundled(name: &str, overrides: &[String]) -> super::Scene {
         .unwrap_or_else(|e| e.into_inner())
         .clone();
     all.extend_from_slice(overrides);
+    let user_overrides = all.len() > overrides.len();
     super::load_str_with_scheme(text, &format!("scenes/{name}"), scheme.as_ref(), &all)
-        .unwrap_or_else(|e| panic!("{e}"))
+        .unwrap_or_else(|e| {
+            // The command line's overrides were checked against the scenes alone; one that
+            // contradicts a case's own settings is the user's input, not a bug.
+            if user_overrides {
+                eprintln!("error: {e} (--set against this case's own settings)");
+                std::process::exit(2);
+            }
+            panic!("{e}")
+        })
         .scene
 }
 
