@@ -34,7 +34,9 @@
 //! walks its pairs once fewer (docs/notes/performance-journal.md).
 
 use crate::clock::SimClock;
-use crate::neighbours::lanes::{LANES, LaneFields, PairLanes, PairLaw, by_slot, quintic_terms};
+use crate::neighbours::lanes::{
+    LANES, LaneFields, PairLanes, PairLaw, Separations, by_slot, quintic_terms,
+};
 use crate::neighbours::{ClusterPairs, NeighbourGrid};
 use crate::particles::{ParticleShifts, ParticleStore, Phase, SlotScratch};
 use crate::prelude::*;
@@ -276,12 +278,10 @@ struct ApdLaw {
     /// σ of the quintic, zero without the local coefficient (no W sums then, as in the
     /// reference).
     sigma: f32,
-    support2: f32,
 }
 
 impl ApdLaw {
     fn new(kernel: &crate::kernel::QuinticKernel, local: bool) -> Self {
-        let support = wide(kernel.support());
         Self {
             inv_h: (1.0 / wide(kernel.h())) as f32,
             sigma: if local {
@@ -289,29 +289,17 @@ impl ApdLaw {
             } else {
                 0.0
             },
-            support2: (support * support) as f32,
         }
     }
 }
 
 impl PairLaw<7> for ApdLaw {
     #[inline(always)]
-    fn add(
-        &self,
-        i: &LaneFields,
-        j: &LaneFields,
-        dx: &[f32; LANES],
-        dz: &[f32; LANES],
-        sums: &mut [[f32; LANES]; 7],
-    ) {
+    fn add(&self, i: &LaneFields, j: &LaneFields, s: &Separations, sums: &mut [[f32; LANES]; 7]) {
         let [push_x, push_z, du_x, du_z, dist, w_sum, count] = sums;
         for l in 0..LANES {
-            let (dx, dz) = (dx[l], dz[l]);
-            let r2 = dx * dx + dz * dz;
-            let inside = r2 < self.support2 && r2 > 0.0;
-            // Outside, a stand-in distance keeps every lane finite; its terms are zeroed.
-            let r = (if inside { r2 } else { self.support2 }).sqrt();
-            let on = if inside { 1.0 } else { 0.0 };
+            let (dx, dz, r) = (s.dx[l], s.dz[l], s.r[l]);
+            let on = if s.inside[l] { 1.0 } else { 0.0 };
             let q = r * self.inv_h;
             let pow5 = |t: f32| {
                 let t2 = t * t;

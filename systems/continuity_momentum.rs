@@ -23,7 +23,9 @@ use super::laminar_viscosity::{
 use super::riemann_solver::{RiemannContinuity, RiemannSolver, SurfacePairs};
 use crate::fluid::Fluid;
 use crate::neighbours::ClusterPairs;
-use crate::neighbours::lanes::{LANES, LaneFields, PairLanes, PairLaw, by_slot, quintic_terms};
+use crate::neighbours::lanes::{
+    LANES, LaneFields, PairLanes, PairLaw, Separations, by_slot, quintic_terms,
+};
 use crate::particles::{ParticleStore, Phase, Rates, SlotScratch};
 use crate::prelude::*;
 use crate::scene::{Findings, SceneBlock, Section};
@@ -421,7 +423,6 @@ struct RatesLaw {
     inv_h: f32,
     /// −5σ/h: the quintic's W′(r) = −5σ/h ((3 − q)⁴ − 6(2 − q)⁴ + 15(1 − q)⁴).
     derivative: f32,
-    support2: f32,
     /// −αh (Π's numerator factor).
     alpha_h: f32,
     theta_h2: f32,
@@ -434,7 +435,6 @@ impl RatesLaw {
         Self {
             inv_h: (1.0 / h) as f32,
             derivative: (-5.0 * wide(kernel.normalisation()) / h) as f32,
-            support2: (wide(kernel.support()) * wide(kernel.support())) as f32,
             alpha_h: (-wide(viscosity.alpha) * h) as f32,
             theta_h2: (wide(viscosity.theta) * h * h) as f32,
         }
@@ -445,22 +445,10 @@ impl PairLaw<3> for RatesLaw {
     /// Duᵢ/Dt (x, z) and Σⱼ (mⱼ/ρⱼ) uᵢⱼ·∇ᵢWᵢⱼ: −mⱼ (pᵢ/ρᵢ² + pⱼ/ρⱼ² + Πᵢⱼ) ∇ᵢWᵢⱼ and
     /// (mⱼ/ρⱼ) uᵢⱼ·∇ᵢWᵢⱼ per lane.
     #[inline(always)]
-    fn add(
-        &self,
-        i: &LaneFields,
-        j: &LaneFields,
-        dx: &[f32; LANES],
-        dz: &[f32; LANES],
-        sums: &mut [[f32; LANES]; 3],
-    ) {
+    fn add(&self, i: &LaneFields, j: &LaneFields, s: &Separations, sums: &mut [[f32; LANES]; 3]) {
         let [sum_x, sum_z, sum_continuity] = sums;
         for l in 0..LANES {
-            let (dx, dz) = (dx[l], dz[l]);
-            let r2 = dx * dx + dz * dz;
-            let inside = r2 < self.support2 && r2 > 0.0;
-            // Outside, a stand-in distance keeps every lane finite; its terms are zeroed.
-            let r2 = if inside { r2 } else { self.support2 };
-            let r = r2.sqrt();
+            let (dx, dz, r2, r, inside) = (s.dx[l], s.dz[l], s.r2[l], s.r[l], s.inside[l]);
             let q = r * self.inv_h;
             let pow4 = |t: f32| {
                 let t2 = t * t;

@@ -22,6 +22,7 @@
 //! clusters' bounding boxes, at most the distance of any two of their particles, is below
 //! the reach. So the lists stay valid exactly as long as the grid's.
 
+use super::NeighbourGrid;
 use crate::math::{Point, Real, wide};
 use bevy_ecs::prelude::*;
 use std::ops::Range;
@@ -52,6 +53,8 @@ pub struct ClusterSet {
     strip: Vec<u32>,
     /// Build scratch: the counting sort's cursors.
     cursor: Vec<u32>,
+    /// Build scratch: each slot's place in strip order.
+    rank: Vec<u32>,
 }
 
 impl ClusterSet {
@@ -73,22 +76,13 @@ impl ClusterSet {
         self.strip.clear();
         self.strip.extend(pos.iter().map(|&p| strip_of(p) as u32));
         let mut start = std::mem::take(&mut self.strip_start);
-        start.clear();
         start.resize(strips + 1, 0);
-        for &s in &self.strip {
-            start[s as usize + 1] += 1;
-        }
-        for s in 0..strips {
-            start[s + 1] += start[s];
-        }
-        self.order.clear();
+        self.cursor.resize(strips, 0);
+        self.rank.resize(pos.len(), 0);
+        NeighbourGrid::counting_sort(&self.strip, &mut start, &mut self.cursor, &mut self.rank);
         self.order.resize(pos.len(), 0);
-        self.cursor.clear();
-        self.cursor.extend_from_slice(&start[..strips]);
-        for (k, &s) in self.strip.iter().enumerate() {
-            let c = &mut self.cursor[s as usize];
-            self.order[*c as usize] = k as u32;
-            *c += 1;
+        for (k, &r) in self.rank.iter().enumerate() {
+            self.order[r as usize] = k as u32;
         }
         self.slots.clear();
         self.anchor.clear();
@@ -158,6 +152,8 @@ pub struct ClusterPairs {
     partners: Vec<u32>,
     /// The position in `fluid.slots` of each store slot.
     pub position_of_slot: Vec<u32>,
+    /// The kernel support the pairs were listed for.
+    pub support: Real,
 }
 
 impl ClusterPairs {
@@ -166,6 +162,7 @@ impl ClusterPairs {
     /// `support` sets the strip width (half of it). No allocation once the buffers have
     /// grown to the largest counts seen.
     pub fn build(&mut self, fluid_pos: &[Point], ghost_pos: &[Point], support: Real, reach: Real) {
+        self.support = support;
         let (support, reach) = (wide(support), wide(reach));
         let width = 0.5 * support;
         let (mut x_min, mut x_max) = (f64::INFINITY, f64::NEG_INFINITY);

@@ -133,20 +133,45 @@ impl LaneFields {
     }
 }
 
+/// The lanes' separations rᵢ − rⱼ and distances. Where a pair is outside the support or at
+/// r = 0 (a particle against itself, padding) `inside` is false and r² stands in as the
+/// support², so that every lane's arithmetic stays finite; a law zeroes those lanes' terms.
+pub struct Separations {
+    /// x of rᵢ − rⱼ \[m\].
+    pub dx: [f32; LANES],
+    /// z of rᵢ − rⱼ \[m\].
+    pub dz: [f32; LANES],
+    /// r² (the stand-in where not inside) \[m²\].
+    pub r2: [f32; LANES],
+    /// r = √r² \[m\].
+    pub r: [f32; LANES],
+    /// Within the support and not at r = 0 (`NeighbourGrid::in_support`'s test).
+    pub inside: [bool; LANES],
+}
+
+impl Separations {
+    #[inline(always)]
+    fn of(dx: [f32; LANES], dz: [f32; LANES], support2: f32) -> Self {
+        let r2: [f32; LANES] = std::array::from_fn(|l| dx[l] * dx[l] + dz[l] * dz[l]);
+        let inside = std::array::from_fn(|l| r2[l] < support2 && r2[l] > 0.0);
+        let r2 = std::array::from_fn(|l| if inside[l] { r2[l] } else { support2 });
+        let r = std::array::from_fn(|l: usize| r2[l].sqrt());
+        Self {
+            dx,
+            dz,
+            r2,
+            r,
+            inside,
+        }
+    }
+}
+
 /// What a pass sums in lanes: `N` sums per particle.
 pub trait PairLaw<const N: usize>: Copy + Send + Sync {
     /// Adds to each of `sums` what the pairs of the lanes contribute to the own cluster's
-    /// members: `i` the own cluster, `j` the partner, `dx`, `dz` the
-    /// separations rᵢ − rⱼ. A lane outside the support (or at r = 0: a particle against
-    /// itself, padding) must add zero; written without branches, the loop vectorises.
-    fn add(
-        &self,
-        i: &LaneFields,
-        j: &LaneFields,
-        dx: &[f32; LANES],
-        dz: &[f32; LANES],
-        sums: &mut [[f32; LANES]; N],
-    );
+    /// members: `i` the own cluster, `j` the partner, `s` their separations. A lane not
+    /// `inside` must add zero; written without branches, the loop vectorises.
+    fn add(&self, i: &LaneFields, j: &LaneFields, s: &Separations, sums: &mut [[f32; LANES]; N]);
 }
 
 /// The lanes' instruction set and the clusters packed for the running pass, shared by the
@@ -188,7 +213,9 @@ impl PairLanes {
         pack(&clusters.fluid, fluid, &mut self.fluid);
         pack(&clusters.ghosts, ghosts, &mut self.ghosts);
         out.resize(clusters.fluid.len() * CLUSTER, [0.0; N]);
+        let support = crate::math::wide(clusters.support);
         let pass = Pass {
+            support2: (support * support) as f32,
             clusters,
             fluid: &self.fluid,
             ghosts: &self.ghosts,
@@ -267,6 +294,7 @@ const CLUSTERS_PER_TASK: usize = 16;
 /// One pass's inputs.
 #[derive(Clone, Copy)]
 struct Pass<'a, L> {
+    support2: f32,
     clusters: &'a ClusterPairs,
     fluid: &'a [Packed],
     ghosts: &'a [Packed],
@@ -331,7 +359,8 @@ impl<L> Pass<'_, L> {
                     let j = LaneFields::partners(&packed[b]);
                     let dx = std::array::from_fn(|l| (i.x[l] - j.x[l]) + ox);
                     let dz = std::array::from_fn(|l| (i.z[l] - j.z[l]) + oz);
-                    self.law.add(&i, &j, &dx, &dz, &mut sums);
+                    let s = Separations::of(dx, dz, self.support2);
+                    self.law.add(&i, &j, &s, &mut sums);
                 }
             }
             // Member m's sums are its quarter of the lanes, added in a fixed order.
