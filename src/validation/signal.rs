@@ -19,12 +19,11 @@ pub fn rms(x: &[f64]) -> f64 {
     }
 }
 
-/// Times at which `x − mean(x)` changes sign, linearly interpolated between samples.
-pub fn zero_crossings(t: &[f64], x: &[f64]) -> Vec<f64> {
-    let m = mean(x);
+/// Times at which `x − centre` changes sign, linearly interpolated between samples.
+fn crossings_about(t: &[f64], x: &[f64], centre: f64) -> Vec<f64> {
     let mut crossings = Vec::new();
     for k in 1..x.len().min(t.len()) {
-        let (a, b) = (x[k - 1] - m, x[k] - m);
+        let (a, b) = (x[k - 1] - centre, x[k] - centre);
         if a * b < 0.0 {
             crossings.push(t[k - 1] + (t[k] - t[k - 1]) * a / (a - b));
         }
@@ -32,20 +31,68 @@ pub fn zero_crossings(t: &[f64], x: &[f64]) -> Vec<f64> {
     crossings
 }
 
-/// Angular frequency from the zero crossings of `x − mean(x)`: π (n − 1)/(t_last − t_first)
-/// for n crossings. `None` with fewer than three crossings.
-pub fn crossing_frequency(t: &[f64], x: &[f64]) -> Option<f64> {
-    let c = zero_crossings(t, x);
+/// The crossings that bound the most whole periods: the first and the last of an even
+/// number of half periods (`None` with fewer than three crossings).
+fn whole_periods(c: &[f64]) -> Option<(usize, f64)> {
     if c.len() < 3 {
         return None;
     }
-    Some(std::f64::consts::PI * (c.len() - 1) as f64 / (c[c.len() - 1] - c[0]))
+    let half_periods = (c.len() - 1) / 2 * 2;
+    Some((half_periods, c[half_periods] - c[0]))
 }
 
-/// The largest |x − mean| in each half cycle between successive zero crossings.
+/// The level an oscillation swings about: the time average of `x` over the whole periods
+/// between its crossings of that level (found by iteration from the plain mean).
+///
+/// The plain mean of a record that is not a whole number of periods is off that level
+/// (towards the part of a period the record has once more than the others), and crossings
+/// of an off-centre level come alternately early and late: a free decay sampled from its
+/// first maximum for 3.8 periods measured its frequency 0.3 % high that way.
+pub fn oscillation_centre(t: &[f64], x: &[f64]) -> f64 {
+    let mut centre = mean(x);
+    for _ in 0..50 {
+        let c = crossings_about(t, x, centre);
+        let Some((n, _)) = whole_periods(&c) else {
+            return centre;
+        };
+        let (from, to) = (c[0], c[n]);
+        let (mut area, mut span) = (0.0, 0.0);
+        for k in 1..x.len().min(t.len()) {
+            let (a, b) = (t[k - 1].max(from), t[k].min(to));
+            if b > a {
+                // The trapezoid of the piece of this sample interval inside [from, to].
+                let at = |s: f64| x[k - 1] + (x[k] - x[k - 1]) * (s - t[k - 1]) / (t[k] - t[k - 1]);
+                area += 0.5 * (at(a) + at(b)) * (b - a);
+                span += b - a;
+            }
+        }
+        let next = area / span;
+        if (next - centre).abs() <= 1e-12 * (1.0 + centre.abs()) {
+            return next;
+        }
+        centre = next;
+    }
+    centre
+}
+
+/// Times at which `x` crosses its [`oscillation_centre`], linearly interpolated between
+/// samples.
+pub fn zero_crossings(t: &[f64], x: &[f64]) -> Vec<f64> {
+    crossings_about(t, x, oscillation_centre(t, x))
+}
+
+/// Angular frequency from the [`zero_crossings`] over the most whole periods: π k/(t_k − t_0)
+/// for crossings t_0 … t_k, k even. `None` with fewer than three crossings.
+pub fn crossing_frequency(t: &[f64], x: &[f64]) -> Option<f64> {
+    let (half_periods, span) = whole_periods(&zero_crossings(t, x))?;
+    Some(std::f64::consts::PI * half_periods as f64 / span)
+}
+
+/// The largest |x − centre| in each half cycle between successive [`zero_crossings`]
+/// (centre: the [`oscillation_centre`]).
 pub fn half_cycle_amplitudes(t: &[f64], x: &[f64]) -> Vec<f64> {
-    let m = mean(x);
-    let c = zero_crossings(t, x);
+    let m = oscillation_centre(t, x);
+    let c = crossings_about(t, x, m);
     c.windows(2)
         .map(|w| {
             t.iter()
@@ -180,13 +227,25 @@ mod tests {
 
     #[test]
     fn frequency_and_decay_of_a_damped_cosine() {
-        let (w, r) = (2.9743, 0.9f64);
+        // Zero crossings of C + e^(−γt) cos ωt are π/ω apart exactly. The record, like a free
+        // decay's, starts at a maximum and is not a whole number of periods long (3.8).
+        let (w, r, offset) = (2.9743, 0.93f64, 0.013);
         let gamma = -r.ln() * w / (2.0 * std::f64::consts::PI);
-        let (t, x) = sampled(|t| (-gamma * t).exp() * (w * t).cos(), 10.0, 1e-3);
+        let (t, x) = sampled(
+            |t| offset + 0.025 * (-gamma * t).exp() * (w * t).cos(),
+            8.0,
+            5e-3,
+        );
+        // What is left is the centre's own bias: the average of a decaying cosine over
+        // whole periods is not quite zero.
         let omega = crossing_frequency(&t, &x).unwrap();
-        assert!((omega / w - 1.0).abs() < 2e-3, "{omega}");
+        assert!((omega / w - 1.0).abs() < 2e-4, "{omega}");
         let d = decay_per_period(&t, &x).unwrap();
-        assert!((d - r).abs() < 0.01, "{d}");
+        assert!((d - r).abs() < 0.003, "{d}");
+        // The crossings of the plain mean, over every half period, are off by more.
+        let c = crossings_about(&t, &x, mean(&x));
+        let plain = std::f64::consts::PI * (c.len() - 1) as f64 / (c[c.len() - 1] - c[0]);
+        assert!((plain / w - 1.0).abs() > 2e-3, "{plain}");
     }
 
     #[test]

@@ -7,7 +7,7 @@ use crate::plot::{Figure, Panel, Series};
 use crate::scene::{FluidBody, Scene, bundled};
 use crate::validation::linear_theory::RectangularTank;
 use crate::validation::signal::{
-    crossing_frequency, decay_per_period, half_cycle_amplitudes, mean,
+    crossing_frequency, decay_per_period, half_cycle_amplitudes, oscillation_centre,
 };
 use crate::validation::{CaseRun, Level, Metric, Tolerance, run_scene};
 
@@ -142,7 +142,7 @@ fn run(level: Level, depth: f64) -> CaseRun {
             ),
         ),
     ];
-    let m = mean(&cm);
+    let m = oscillation_centre(&t, &cm);
     let a0 = half_cycle_amplitudes(&t, &cm)
         .first()
         .copied()
@@ -154,7 +154,7 @@ fn run(level: Level, depth: f64) -> CaseRun {
             Panel::new(
                 format!("Free decay, D = {depth} m, Δx = {spacing} m: centre of mass"),
                 "t [s]",
-                "x_cm − mean [m]",
+                "x_cm − centre [m]",
             )
             .with(Series::line("SPH", pairs(&t, &centred)))
             .with(Series::line(
