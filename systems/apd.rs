@@ -35,7 +35,8 @@
 
 use crate::clock::SimClock;
 use crate::neighbours::lanes::{
-    LANES, LaneFields, PairLanes, PairLaw, Separations, by_slot, quintic_terms,
+    ClusterSums, LANES, LaneFields, LaneSums, PairLanes, PairLaw, Separations, by_slot,
+    quintic_terms,
 };
 use crate::neighbours::{ClusterPairs, NeighbourGrid};
 use crate::particles::{ParticleShifts, ParticleStore, Phase, SlotScratch};
@@ -294,9 +295,16 @@ impl ApdLaw {
 }
 
 impl PairLaw<7> for ApdLaw {
+    /// Per lane, for i: rᵢⱼ/r³, (uᵢ − uⱼ)W, r, W and 1; for j the antisymmetric two negated.
     #[inline(always)]
-    fn add(&self, i: &LaneFields, j: &LaneFields, s: &Separations, sums: &mut [[f32; LANES]; 7]) {
-        let [push_x, push_z, du_x, du_z, dist, w_sum, count] = sums;
+    fn add<const MUTUAL: bool>(
+        &self,
+        i: &LaneFields,
+        j: &LaneFields,
+        s: &Separations,
+        own: &mut LaneSums<7>,
+        theirs: &mut LaneSums<7>,
+    ) {
         for l in 0..LANES {
             let (dx, dz, r) = (s.dx[l], s.dz[l], s.r[l]);
             let on = if s.inside[l] { 1.0 } else { 0.0 };
@@ -310,13 +318,21 @@ impl PairLaw<7> for ApdLaw {
             // Floored so that a particle a round-off away from its own ghost (r³ below
             // f32's range) stays finite, as in f64; the shift cap bounds it.
             let inverse_cube = on / (r * r * r).max(f32::MIN_POSITIVE);
-            push_x[l] += dx * inverse_cube;
-            push_z[l] += dz * inverse_cube;
-            du_x[l] += (i.u[l] - j.u[l]) * w;
-            du_z[l] += (i.w[l] - j.w[l]) * w;
-            dist[l] += on * r;
-            w_sum[l] += w;
-            count[l] += on;
+            let terms = [
+                dx * inverse_cube,
+                dz * inverse_cube,
+                (i.u[l] - j.u[l]) * w,
+                (i.w[l] - j.w[l]) * w,
+                on * r,
+                w,
+                on,
+            ];
+            for (k, t) in terms.into_iter().enumerate() {
+                own[k][l] += t;
+                if MUTUAL {
+                    theirs[k][l] += if k < 4 { -t } else { t };
+                }
+            }
         }
     }
 }
@@ -382,7 +398,7 @@ pub fn apd_sums(
     mut params: ResMut<Apd>,
     mut scratch: ResMut<SlotScratch>,
     lanes: Option<(ResMut<PairLanes>, Res<ClusterPairs>)>,
-    mut lane_sums: Local<Vec<[f64; 7]>>,
+    mut lane_sums: Local<Vec<ClusterSums<7>>>,
 ) {
     let Neighbourhood {
         grid,

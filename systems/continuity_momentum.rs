@@ -24,7 +24,8 @@ use super::riemann_solver::{RiemannContinuity, RiemannSolver, SurfacePairs};
 use crate::fluid::Fluid;
 use crate::neighbours::ClusterPairs;
 use crate::neighbours::lanes::{
-    LANES, LaneFields, PairLanes, PairLaw, Separations, by_slot, quintic_terms,
+    ClusterSums, LANES, LaneFields, LaneSums, PairLanes, PairLaw, Separations, by_slot,
+    quintic_terms,
 };
 use crate::particles::{ParticleStore, Phase, Rates, SlotScratch};
 use crate::prelude::*;
@@ -350,7 +351,7 @@ pub fn continuity_momentum(
     tank: Res<TankKinematics>,
     mut scratch: ResMut<SlotScratch>,
     lanes: Option<(ResMut<PairLanes>, Res<ClusterPairs>)>,
-    mut lane_sums: Local<Vec<[f64; 3]>>,
+    mut lane_sums: Local<Vec<ClusterSums<3>>>,
 ) {
     let Neighbourhood {
         grid,
@@ -443,10 +444,16 @@ impl RatesLaw {
 
 impl PairLaw<3> for RatesLaw {
     /// Duᵢ/Dt (x, z) and Σⱼ (mⱼ/ρⱼ) uᵢⱼ·∇ᵢWᵢⱼ: −mⱼ (pᵢ/ρᵢ² + pⱼ/ρⱼ² + Πᵢⱼ) ∇ᵢWᵢⱼ and
-    /// (mⱼ/ρⱼ) uᵢⱼ·∇ᵢWᵢⱼ per lane.
+    /// (mⱼ/ρⱼ) uᵢⱼ·∇ᵢWᵢⱼ per lane; for j the same with mᵢ, ∇ⱼWⱼᵢ = −∇ᵢWᵢⱼ and uⱼᵢ = −uᵢⱼ.
     #[inline(always)]
-    fn add(&self, i: &LaneFields, j: &LaneFields, s: &Separations, sums: &mut [[f32; LANES]; 3]) {
-        let [sum_x, sum_z, sum_continuity] = sums;
+    fn add<const MUTUAL: bool>(
+        &self,
+        i: &LaneFields,
+        j: &LaneFields,
+        s: &Separations,
+        own: &mut LaneSums<3>,
+        theirs: &mut LaneSums<3>,
+    ) {
         for l in 0..LANES {
             let (dx, dz, r2, r, inside) = (s.dx[l], s.dz[l], s.r2[l], s.r[l], s.inside[l]);
             let q = r * self.inv_h;
@@ -468,9 +475,15 @@ impl PairLaw<3> for RatesLaw {
             let pi = self.alpha_h * dot.min(0.0) * (i.c[l] + j.c[l])
                 / ((r2 + self.theta_h2) * (i.rho[l] + j.rho[l]));
             let momentum = gradient * (i.pressure_term[l] + j.pressure_term[l] + pi);
-            sum_x[l] -= dx * momentum * j.mass[l];
-            sum_z[l] -= dz * momentum * j.mass[l];
-            sum_continuity[l] += j.volume[l] * (gradient * dot);
+            let (fx, fz, continuity) = (dx * momentum, dz * momentum, gradient * dot);
+            own[0][l] -= fx * j.mass[l];
+            own[1][l] -= fz * j.mass[l];
+            own[2][l] += j.volume[l] * continuity;
+            if MUTUAL {
+                theirs[0][l] += fx * i.mass[l];
+                theirs[1][l] += fz * i.mass[l];
+                theirs[2][l] += i.volume[l] * continuity;
+            }
         }
     }
 }

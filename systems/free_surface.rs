@@ -18,7 +18,10 @@
 //! and leaves the pressure to the equation of state (spurious speeds below 0.1 % of √(gD)).
 
 use crate::fluid::Fluid;
-use crate::neighbours::NeighbourGrid;
+use crate::neighbours::lanes::{
+    ClusterSums, LANES, LaneFields, LaneSums, PairLanes, PairLaw, Separations, by_slot,
+};
+use crate::neighbours::{ClusterPairs, NeighbourGrid};
 use crate::particles::{GhostParticles, ParticleStore, Phase};
 use crate::prelude::*;
 use crate::scene::{Findings, SceneBlock, Section, lattice_neighbour_counts};
@@ -129,12 +132,21 @@ impl Plugin for FreeSurfacePlugin {
 pub struct NeighbourCountProvided;
 
 /// Counts every fluid particle's neighbours (fluid and ghosts inside the support, itself
-/// excluded) at the end-of-step positions.
+/// excluded) at the end-of-step positions; with `scheme.pair_kernels: Lanes` in f32 lanes
+/// (a pair on the support's edge may then count where the f64 test does not, or not count).
 pub fn count_neighbours(
     mut store: ResMut<ParticleStore>,
     ghosts: Res<GhostParticles>,
     grid: Res<NeighbourGrid>,
+    lanes: Option<(ResMut<PairLanes>, Res<ClusterPairs>)>,
+    mut lane_sums: Local<Vec<ClusterSums<1>>>,
 ) {
+    if let Some((mut lanes, clusters)) = lanes {
+        let (view, out) = store.split();
+        lanes.sum(&clusters, &view, &ghosts.fields(), CountLaw, &mut lane_sums);
+        by_slot(&clusters, &lane_sums, out.neighbour_count, |[n]| n as u32);
+        return;
+    }
     let (view, out) = store.split();
     // The count is symmetric in the pair: each fluid pair is counted once, for both. Every
     // listed pair adds its in-support test (0 or 1) without a branch: in developed flow the
@@ -153,6 +165,31 @@ pub fn count_neighbours(
         },
         move |n_i, _, _, _, r2| *n_i += inside(r2),
     );
+}
+
+/// The neighbour count in f32 lanes (`src/neighbours/lanes.rs`): one per lane inside the
+/// support, for both particles.
+#[derive(Clone, Copy)]
+struct CountLaw;
+
+impl PairLaw<1> for CountLaw {
+    #[inline(always)]
+    fn add<const MUTUAL: bool>(
+        &self,
+        _: &LaneFields,
+        _: &LaneFields,
+        s: &Separations,
+        own: &mut LaneSums<1>,
+        theirs: &mut LaneSums<1>,
+    ) {
+        for l in 0..LANES {
+            let on = if s.inside[l] { 1.0 } else { 0.0 };
+            own[0][l] += on;
+            if MUTUAL {
+                theirs[0][l] += on;
+            }
+        }
+    }
 }
 
 /// Sets the phase from the neighbour count and (zero-pressure condition) puts free-surface
@@ -195,9 +232,16 @@ mod tests {
     /// with the detection's surface `pressure` rule: what the detection left in the first
     /// step, and the kernel's support.
     fn detect(pressure: &str) -> (Snapshot, Real) {
+        detect_with(pressure, &[])
+    }
+
+    /// [`detect`] with more `overrides`.
+    fn detect_with(pressure: &str, overrides: &[&str]) -> (Snapshot, Real) {
         let rule =
             format!("scheme.free_surface=Some((neighbour_threshold: 31, pressure: {pressure}))");
-        let scene = test_cloud::scene(&[&rule]);
+        let mut all = vec![rule.as_str()];
+        all.extend_from_slice(overrides);
+        let scene = test_cloud::scene(&all);
         let mut sim = Simulation::from_scene(&scene);
         test_cloud::perturb(&mut sim, 0.1, 0.0, 0.0);
         let (mut snapshots, sim) = test_cloud::first_step(sim, |sim| {
@@ -243,6 +287,28 @@ mod tests {
             }
         }
         assert!(flagged > 20, "{flagged} top-row particles");
+    }
+
+    #[test]
+    fn the_count_in_lanes_is_the_brute_force_count_away_from_the_support_edge() {
+        let (d, support) = detect_with("EquationOfState", &["scheme.pair_kernels=Lanes"]);
+        let (s, ghosts, support) = (&d.store, &d.ghosts.pos, wide(support));
+        let mut checked = 0;
+        for (i, p) in s.pos.iter().enumerate() {
+            let others = s.pos.iter().enumerate().filter(|&(j, _)| j != i);
+            let distances: Vec<f64> = others
+                .map(|(_, q)| (*p - *q).length())
+                .chain(ghosts.iter().map(|q| (*p - *q).length()))
+                .collect();
+            // f32 separations decide a pair within ~1e-6 of the support either way.
+            if distances.iter().any(|r| (r / support - 1.0).abs() < 1e-5) {
+                continue;
+            }
+            let exact = distances.iter().filter(|&&r| r < support).count() as u32;
+            assert_eq!(s.neighbour_count[i], exact, "particle {i} at {p}");
+            checked += 1;
+        }
+        assert!(checked > s.len() / 2, "{checked} of {} checked", s.len());
     }
 
     #[test]

@@ -1,23 +1,23 @@
 //! Which pair kernels the pair passes use, `scheme.pair_kernels`: `Reference` (the default),
 //! the scalar f64 pair loops over the neighbour lists, or `Lanes`, 16 f32 lanes over clusters
 //! of four particles (the driver `src/neighbours/lanes.rs`, the relation
-//! `src/neighbours/clusters.rs`), for the rates (`continuity_momentum.rs`, Eqs. 6–9) and
-//! APD's sums (`apd.rs`, Eqs. 10–11).
+//! `src/neighbours/clusters.rs`), for the rates (`continuity_momentum.rs`, Eqs. 6–9), APD's
+//! sums (`apd.rs`, Eqs. 10–11) and the free-surface count (`free_surface.rs`).
 //!
 //! What changes against the reference, and why it is allowed (issue 27's rules): the state
 //! stays f64; inside the kernels the separations, kernel values and pair terms are f32,
-//! summed per particle in a fixed order and added to the f64 state. Every pair is evaluated
-//! from both sides, so no sum is shared between particles: no scatter, no schedule, the same
-//! bits on any thread count and any vector width. The measured agreement with the
-//! reference is in docs/performance.md.
+//! summed per particle in a fixed order and added to the f64 state. Each fluid pair is
+//! evaluated once and its terms added to both clusters' sums, under the same kind of
+//! schedule as the reference's pair loops (groups of strips for cell columns): the same bits
+//! on any thread count and any vector width. The measured agreement with the reference is
+//! in docs/performance.md.
 //!
 //! Only the paper's pair law is in lanes: with the Riemann solver or the laminar term the
-//! rates keep the reference loop (the scene check warns). APD's sums run in lanes in either
-//! pass; with `shifting.pass: WithFreeSurface` the neighbour count the free-surface
-//! classification reads is then theirs, which can differ from the f64 test by one for a
-//! pair on the support's edge. The free-surface count's own pass, VXSPH, the density filter,
-//! the layer's normals and the wall loads stay scalar f64 (so the loads balance the rates'
-//! wall forces to f32's precision, not to round-off).
+//! rates keep the reference loop (the scene check warns). APD's sums and the free-surface
+//! count run in lanes in either case; the count can then differ from the f64 test by one
+//! for a pair on the support's edge. VXSPH, the density filter, the layer's normals and the
+//! wall loads stay scalar f64 (so the loads balance the rates' wall forces to f32's
+//! precision, not to round-off).
 
 use super::laminar_viscosity::LaminarViscositySpec;
 use super::neighbour_grid::build_neighbour_lists;

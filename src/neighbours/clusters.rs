@@ -11,10 +11,13 @@
 //! about 2.3 lanes per pair inside the support, against the 4.5 of whole cell rows (the
 //! same design as GROMACS's cluster pair lists, Páll & Hess 2013).
 //!
-//! The lists are *full*: every cluster lists every cluster within reach, itself included,
-//! so a kernel adds only to its own cluster's sums. That evaluates each pair twice but needs
-//! no scatter and no schedule: clusters are independent, and each one's sum runs in a fixed
-//! order, so the result is the same on any thread count.
+//! The fluid lists are *half* lists: cluster a lists the fluid clusters b > a within reach
+//! (itself, always within reach, is not listed), so a kernel evaluates each fluid pair once
+//! and adds its terms to both clusters' sums; the ghost lists hold every ghost cluster
+//! within reach. Since b > a lies in a's strip or in one of the `reach_strips` after it, the
+//! strips are taken in groups of `reach_strips`: a group's clusters add only to the sums of
+//! their own group and the next, which lets the lanes' driver run the groups in parallel
+//! under the grid's column schedule, in a fixed order (`src/neighbours/lanes.rs`).
 //!
 //! Built when the neighbour grid is rebuilt, from the same positions and the same reach
 //! (support + skin): two particles that come within the support before the next rebuild
@@ -145,13 +148,16 @@ pub struct ClusterPairs {
     pub fluid: ClusterSet,
     /// The wall ghosts' clusters.
     pub ghosts: ClusterSet,
-    /// Fluid cluster `a`'s fluid partners are `partners[start[a] .. ghost_start[a]]`, its
-    /// ghost partners `partners[ghost_start[a] .. start[a + 1]]`, each in strip order.
+    /// Fluid cluster `a`'s fluid partners (the clusters b > a within reach) are
+    /// `partners[start[a] .. ghost_start[a]]`, its ghost partners (all within reach)
+    /// `partners[ghost_start[a] .. start[a + 1]]`, each in strip order.
     start: Vec<u32>,
     ghost_start: Vec<u32>,
     partners: Vec<u32>,
     /// The position in `fluid.slots` of each store slot.
     pub position_of_slot: Vec<u32>,
+    /// Strips per schedule group: at least the strips a fluid partner can lie ahead.
+    group_strips: usize,
     /// The kernel support the pairs were listed for.
     pub support: Real,
 }
@@ -176,29 +182,35 @@ impl ClusterPairs {
         let strips = ((x_max - x_min) / width) as usize + 1;
         self.fluid.build(fluid_pos, x_min, width, strips);
         self.ghosts.build(ghost_pos, x_min, width, strips);
-        let reach_strips = (reach / width).ceil() as usize;
+        // Two clusters more than this many strips apart are more than the reach apart.
+        let reach_strips = ((reach / width).ceil() as usize).max(1);
+        self.group_strips = reach_strips;
         self.start.clear();
         self.ghost_start.clear();
         self.partners.clear();
         for s in 0..strips {
-            let near = s.saturating_sub(reach_strips)..(s + reach_strips + 1).min(strips);
+            let ahead = s..(s + reach_strips + 1).min(strips);
+            let near = s.saturating_sub(reach_strips)..ahead.end;
             let own = self.fluid.strip_start[s] as usize..self.fluid.strip_start[s + 1] as usize;
             for a in own {
                 let (low, high) = (self.fluid.low[a].y, self.fluid.high[a].y);
                 self.start.push(self.partners.len() as u32);
                 let fluid = &self.fluid;
-                let list = |set: &ClusterSet, partners: &mut Vec<u32>| {
-                    for t in near.clone() {
+                let list = |set: &ClusterSet,
+                            strips: Range<usize>,
+                            after: usize,
+                            partners: &mut Vec<u32>| {
+                    for t in strips {
                         for b in set.in_height_window(t, low, high, reach) {
-                            if fluid.gap2(a, set, b) < reach * reach {
+                            if b >= after && fluid.gap2(a, set, b) < reach * reach {
                                 partners.push(b as u32);
                             }
                         }
                     }
                 };
-                list(&self.fluid, &mut self.partners);
+                list(&self.fluid, ahead.clone(), a + 1, &mut self.partners);
                 self.ghost_start.push(self.partners.len() as u32);
-                list(&self.ghosts, &mut self.partners);
+                list(&self.ghosts, near.clone(), 0, &mut self.partners);
             }
         }
         self.start.push(self.partners.len() as u32);
@@ -211,7 +223,22 @@ impl ClusterPairs {
         }
     }
 
-    /// Fluid cluster `a`'s fluid partners and ghost partners.
+    /// Number of schedule groups (runs of `group_strips` strips).
+    pub fn groups(&self) -> usize {
+        let strips = self.fluid.strip_start.len().saturating_sub(1);
+        strips.div_ceil(self.group_strips.max(1))
+    }
+
+    /// The fluid clusters of schedule group `g`, which with their partners touch the sums of
+    /// groups `g` and `g + 1` only.
+    pub fn group_clusters(&self, g: usize) -> Range<usize> {
+        let strips = self.fluid.strip_start.len() - 1;
+        let first = (g * self.group_strips).min(strips);
+        let end = ((g + 1) * self.group_strips).min(strips);
+        self.fluid.strip_start[first] as usize..self.fluid.strip_start[end] as usize
+    }
+
+    /// Fluid cluster `a`'s fluid partners (b > a) and ghost partners.
     pub fn partners(&self, a: usize) -> (&[u32], &[u32]) {
         let (start, ghost, end) = (
             self.start[a] as usize,
@@ -257,13 +284,19 @@ mod tests {
         let cluster_of = |set: &ClusterSet, slot: usize| {
             set.slots.iter().position(|&s| s == slot as u32).unwrap() / CLUSTER
         };
-        // Brute force: every pair within the reach has its clusters listed, from both sides.
+        // Brute force: every pair within the reach has its clusters listed, a fluid pair of
+        // two clusters once, by the lower-numbered one, and within the next schedule group.
+        let group_of = |a: usize| (0..c.groups()).find(|&g| c.group_clusters(g).contains(&a));
         for i in 0..fluid.len() {
             let a = cluster_of(&c.fluid, i);
             let (fp, gp) = c.partners(a);
+            assert!(fp.iter().all(|&b| b as usize > a), "cluster {a}: {fp:?}");
             for (j, q) in fluid.iter().enumerate() {
-                if (fluid[i] - *q).length() < reach {
-                    assert!(fp.contains(&(cluster_of(&c.fluid, j) as u32)), "{i} {j}");
+                let b = cluster_of(&c.fluid, j);
+                if (fluid[i] - *q).length() < reach && b > a {
+                    assert!(fp.contains(&(b as u32)), "{i} {j}");
+                    let (ga, gb) = (group_of(a).unwrap(), group_of(b).unwrap());
+                    assert!(gb == ga || gb == ga + 1, "groups {ga} {gb}");
                 }
             }
             for (j, q) in ghosts.iter().enumerate() {
@@ -272,8 +305,11 @@ mod tests {
                 }
             }
         }
+        // Every cluster in exactly one group, in order.
+        let grouped: Vec<usize> = (0..c.groups()).flat_map(|g| c.group_clusters(g)).collect();
+        assert_eq!(grouped, (0..c.fluid.len()).collect::<Vec<_>>());
         // Compact clusters: far fewer lanes than an all-pairs list would have.
         let pairs: usize = (0..c.fluid.len()).map(|a| c.partners(a).0.len()).sum();
-        assert!(pairs * CLUSTER * CLUSTER < 6 * 50 * fluid.len(), "{pairs}");
+        assert!(pairs * CLUSTER * CLUSTER < 3 * 50 * fluid.len(), "{pairs}");
     }
 }

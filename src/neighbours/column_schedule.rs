@@ -1,5 +1,6 @@
-//! The order in which [`super::NeighbourGrid::for_each_pair`] visits the cell columns: each
-//! column as soon as the columns it conflicts with, of the earlier rounds, are done.
+//! The order in which [`super::NeighbourGrid::for_each_pair`] visits the cell columns (and
+//! the lanes' driver, `lanes.rs`, its groups of cluster strips): each column as soon as the
+//! columns it conflicts with, of the earlier rounds, are done.
 //!
 //! A column's task writes the sums of the slots in its own column and the two beside it, so
 //! two tasks conflict when their columns are at most two apart. The columns are ranked in
@@ -61,6 +62,11 @@ impl ColumnSchedule {
             .extend((0..nx).map(|c| conflicts(c, nx).filter(|&d| d % 3 < c % 3).count() as u32));
         self.remaining.resize_with(nx, || AtomicU32::new(0));
         self.ready.resize_with(nx, || AtomicU32::new(EMPTY));
+    }
+
+    /// Number of columns.
+    pub(super) fn columns(&self) -> usize {
+        self.waits_for.len()
     }
 
     /// Runs `column(c)` once for every column, each after its earlier-round conflicts, on

@@ -6,15 +6,24 @@
 //! gets, for every fluid particle, its sums over every neighbour (fluid and ghosts) in f64.
 //! The state stays f64; the lanes read it packed per cluster in f32 ([`Packed`]), positions
 //! relative to the cluster's anchor, so that a separation keeps the precision of an f64 one
-//! to ~10⁻⁷ of a spacing. Each particle's lanes are summed in a fixed order (partners in list
-//! order, then its four lanes pairwise in f64), so the result is the same on any thread count.
+//! to ~10⁻⁷ of a spacing.
+//!
+//! Each fluid pair is evaluated once (the half lists of [`ClusterPairs`]): the law gives a
+//! lane's terms for both particles, the own cluster's kept in the lanes, the partner's
+//! reduced over the own members and added to the partner's f64 sums. A cluster's sums so
+//! receive terms from the tasks of its own strip group and of the group before; those two
+//! never run at once and always in the same order (the grid's `column_schedule` over the
+//! groups), and each task walks its clusters and their partners in list order, so every sum
+//! is added up in one fixed order: the result is the same on any thread count.
 //!
 //! The driver is compiled three times, for AVX-512, for AVX2 + FMA and portably, and the
 //! fastest the CPU has runs ([`LaneTarget::detect`]). Rust never fuses a multiply and an add
 //! on its own, so the three perform the same IEEE operations in every lane and give the same
 //! bits (tested): a run does not depend on the machine's vector width.
 
+use super::SharedSums;
 use super::clusters::{CLUSTER, ClusterPairs, ClusterSet, NO_SLOT};
+use super::column_schedule::ColumnSchedule;
 use crate::particles::FieldView;
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
@@ -168,19 +177,39 @@ impl Separations {
 
 /// What a pass sums in lanes: `N` sums per particle.
 pub trait PairLaw<const N: usize>: Copy + Send + Sync {
-    /// Adds to each of `sums` what the pairs of the lanes contribute to the own cluster's
-    /// members: `i` the own cluster, `j` the partner, `s` their separations. A lane not
-    /// `inside` must add zero; written without branches, the loop vectorises.
-    fn add(&self, i: &LaneFields, j: &LaneFields, s: &Separations, sums: &mut [[f32; LANES]; N]);
+    /// Adds what the pairs of the lanes contribute: to `own` the own cluster's members'
+    /// terms (`i`), and, when `MUTUAL`, to `theirs` the partner's (`j`; then `s` are the
+    /// separations rᵢ − rⱼ as for `own`). A lane not `inside` must add zero; written without
+    /// branches (`MUTUAL` is a constant), the loop vectorises.
+    fn add<const MUTUAL: bool>(
+        &self,
+        i: &LaneFields,
+        j: &LaneFields,
+        s: &Separations,
+        own: &mut LaneSums<N>,
+        theirs: &mut LaneSums<N>,
+    );
 }
 
-/// The lanes' instruction set and the clusters packed for the running pass, shared by the
-/// passes in lanes (no allocation once grown): present when `scheme.pair_kernels: Lanes`.
+/// `N` sums in each of the 16 lanes.
+pub type LaneSums<const N: usize> = [[f32; LANES]; N];
+
+/// Lanes of a cluster's sums: a pair's 16 lanes for the partner folded in half.
+const FOLDED: usize = LANES / 2;
+
+/// A fluid cluster's `N` sums in eight lanes, what [`PairLanes::sum`] gives: lane q holds
+/// terms for member q mod 4, which [`by_slot`] adds up in f64.
+pub type ClusterSums<const N: usize> = [[f32; FOLDED]; N];
+
+/// The lanes' instruction set, the clusters packed for the running pass and the groups'
+/// schedule, shared by the passes in lanes (no allocation once grown): present when
+/// `scheme.pair_kernels: Lanes`.
 #[derive(Resource, Debug)]
 pub struct PairLanes {
     target: LaneTarget,
     fluid: Vec<Packed>,
     ghosts: Vec<Packed>,
+    schedule: ColumnSchedule,
 }
 
 impl PairLanes {
@@ -196,23 +225,25 @@ impl PairLanes {
             target,
             fluid: Vec::new(),
             ghosts: Vec::new(),
+            schedule: ColumnSchedule::new(0),
         }
     }
 
     /// Packs both sets of `clusters` from the fields now, then sums `law` over every pair
-    /// of every fluid cluster into `out`: `N` sums per member, in cluster order
-    /// ([`ClusterPairs::position_of_slot`] maps a store slot to its entry).
+    /// of every fluid cluster into `out`, one entry per fluid cluster
+    /// ([`ClusterPairs::position_of_slot`] maps a store slot to its member).
     pub fn sum<L: PairLaw<N>, const N: usize>(
         &mut self,
         clusters: &ClusterPairs,
         fluid: &FieldView<'_>,
         ghosts: &FieldView<'_>,
         law: L,
-        out: &mut Vec<[f64; N]>,
+        out: &mut Vec<ClusterSums<N>>,
     ) {
         pack(&clusters.fluid, fluid, &mut self.fluid);
         pack(&clusters.ghosts, ghosts, &mut self.ghosts);
-        out.resize(clusters.fluid.len() * CLUSTER, [0.0; N]);
+        out.clear();
+        out.resize(clusters.fluid.len(), [[0.0; FOLDED]; N]);
         let support = crate::math::wide(clusters.support);
         let pass = Pass {
             support2: (support * support) as f32,
@@ -221,10 +252,15 @@ impl PairLanes {
             ghosts: &self.ghosts,
             law,
         };
+        if self.schedule.columns() != clusters.groups() {
+            self.schedule.resize(clusters.groups());
+        }
         let target = self.target;
-        out.par_chunks_mut(CLUSTER * CLUSTERS_PER_TASK)
-            .enumerate()
-            .for_each(|(t, out)| pass.run(target, t * CLUSTERS_PER_TASK, out));
+        let sums = SharedSums(out.as_mut_ptr());
+        // SAFETY (of the tasks' access through `sums`): group g's task touches the entries
+        // of groups g and g + 1 only (`ClusterPairs::group_clusters`), and the schedule never
+        // runs two tasks less than three groups apart at once.
+        self.schedule.run(|g| pass.run(target, g, &sums));
     }
 }
 
@@ -262,11 +298,11 @@ fn pack(set: &ClusterSet, view: &FieldView<'_>, out: &mut Vec<Packed>) {
         });
 }
 
-/// Writes each store slot's entry of `sums` (cluster order, as [`PairLanes::sum`] leaves
+/// Writes each store slot's entry of `sums` (per cluster, as [`PairLanes::sum`] leaves
 /// them) into `out` (slot order) through `f`.
 pub fn by_slot<T: Send, const N: usize>(
     clusters: &ClusterPairs,
-    sums: &[[f64; N]],
+    sums: &[ClusterSums<N>],
     out: &mut [T],
     f: impl Fn([f64; N]) -> T + Sync,
 ) {
@@ -278,7 +314,36 @@ pub fn by_slot<T: Send, const N: usize>(
     out.par_iter_mut()
         .zip(clusters.position_of_slot.par_iter())
         .with_min_len(512)
-        .for_each(|(o, &k)| *o = f(sums[k as usize]));
+        .for_each(|(o, &k)| {
+            let (a, n) = (k as usize / CLUSTER, k as usize % CLUSTER);
+            *o = f(std::array::from_fn(|s| {
+                sums[a][s][n] as f64 + sums[a][s][n + CLUSTER] as f64
+            }));
+        });
+}
+
+/// Adds a pair's lanes for the partner into its entry: lane 4m + n is member n's, and lanes q
+/// and q + 8 fold into the entry's lane q.
+///
+/// Written out sum by sum, not looped: over a loop of the sums, LLVM vectorises across them
+/// (one sum per vector lane, gathered) instead of across the lanes.
+#[inline(always)]
+fn fold_into<const N: usize>(entry: &mut ClusterSums<N>, lanes: &LaneSums<N>) {
+    const { assert!(N <= 8, "fold_into writes out eight sums at most") };
+    #[inline(always)]
+    fn fold(total: &mut [f32; FOLDED], lanes: &[f32; LANES]) {
+        for q in 0..FOLDED {
+            total[q] += lanes[q] + lanes[q + FOLDED];
+        }
+    }
+    macro_rules! sum {
+        ($($k:literal)*) => {$(
+            if $k < N {
+                fold(&mut entry[$k], &lanes[$k]);
+            }
+        )*};
+    }
+    sum!(0 1 2 3 4 5 6 7);
 }
 
 /// The quintic's clamped terms (3 − q)₊, (2 − q)₊, (1 − q)₊ at q = r/h, in f32: W and W′ are
@@ -287,9 +352,6 @@ pub fn by_slot<T: Send, const N: usize>(
 pub fn quintic_terms(q: f32) -> [f32; 3] {
     [(3.0 - q).max(0.0), (2.0 - q).max(0.0), (1.0 - q).max(0.0)]
 }
-
-/// Fluid clusters per parallel task.
-const CLUSTERS_PER_TASK: usize = 16;
 
 /// One pass's inputs.
 #[derive(Clone, Copy)]
@@ -302,73 +364,99 @@ struct Pass<'a, L> {
 }
 
 impl<L> Pass<'_, L> {
-    /// The sums of the clusters from `first` on, as many as `out` holds, on `target`.
-    fn run<const N: usize>(self, target: LaneTarget, first: usize, out: &mut [[f64; N]])
+    /// The terms of the pairs of schedule group `g`'s clusters, added to `sums`, on
+    /// `target`.
+    fn run<const N: usize>(self, target: LaneTarget, g: usize, sums: &SharedSums<ClusterSums<N>>)
     where
         L: PairLaw<N>,
     {
         match target {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: `LaneTarget::detect` found these features on the running CPU.
-            LaneTarget::Avx512 => unsafe { self.run_avx512(first, out) },
+            LaneTarget::Avx512 => unsafe { self.run_avx512(g, sums) },
             #[cfg(target_arch = "x86_64")]
             // SAFETY: as above.
-            LaneTarget::Avx2 => unsafe { self.run_avx2(first, out) },
-            _ => self.run_lanes(first, out),
+            LaneTarget::Avx2 => unsafe { self.run_avx2(g, sums) },
+            _ => self.run_lanes(g, sums),
         }
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
-    unsafe fn run_avx512<const N: usize>(self, first: usize, out: &mut [[f64; N]])
+    unsafe fn run_avx512<const N: usize>(self, g: usize, sums: &SharedSums<ClusterSums<N>>)
     where
         L: PairLaw<N>,
     {
-        self.run_lanes(first, out)
+        self.run_lanes(g, sums)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn run_avx2<const N: usize>(self, first: usize, out: &mut [[f64; N]])
+    unsafe fn run_avx2<const N: usize>(self, g: usize, sums: &SharedSums<ClusterSums<N>>)
     where
         L: PairLaw<N>,
     {
-        self.run_lanes(first, out)
+        self.run_lanes(g, sums)
+    }
+
+    /// The separations of the lanes of `i` against `j`, whose anchor is `offset` from `i`'s.
+    #[inline(always)]
+    fn separations(
+        &self,
+        i: &LaneFields,
+        j: &LaneFields,
+        offset: crate::math::Point,
+    ) -> Separations {
+        let (ox, oz) = (offset.x as f32, offset.y as f32);
+        let dx = std::array::from_fn(|l| (i.x[l] - j.x[l]) + ox);
+        let dz = std::array::from_fn(|l| (i.z[l] - j.z[l]) + oz);
+        Separations::of(dx, dz, self.support2)
     }
 
     /// The driver itself, inlined into each target's function.
     #[inline(always)]
-    fn run_lanes<const N: usize>(self, first: usize, out: &mut [[f64; N]])
+    fn run_lanes<const N: usize>(self, g: usize, sums: &SharedSums<ClusterSums<N>>)
     where
         L: PairLaw<N>,
     {
-        for (n, members) in out.chunks_exact_mut(CLUSTER).enumerate() {
-            let a = first + n;
+        // What a pass without a partner's share leaves untouched.
+        let mut none = [[0.0_f32; LANES]; N];
+        for a in self.clusters.group_clusters(g) {
             let (fluid_partners, ghost_partners) = self.clusters.partners(a);
             let anchor = self.clusters.fluid.anchor[a];
             let i = LaneFields::members(&self.fluid[a]);
-            let mut sums = [[0.0_f32; LANES]; N];
-            for (partners, set, packed) in [
-                (fluid_partners, &self.clusters.fluid, self.fluid),
-                (ghost_partners, &self.clusters.ghosts, self.ghosts),
-            ] {
-                for &b in partners {
-                    let b = b as usize;
-                    let offset = anchor - set.anchor[b];
-                    let (ox, oz) = (offset.x as f32, offset.y as f32);
-                    let j = LaneFields::partners(&packed[b]);
-                    let dx = std::array::from_fn(|l| (i.x[l] - j.x[l]) + ox);
-                    let dz = std::array::from_fn(|l| (i.z[l] - j.z[l]) + oz);
-                    let s = Separations::of(dx, dz, self.support2);
-                    self.law.add(&i, &j, &s, &mut sums);
-                }
+            let mut own = [[0.0_f32; LANES]; N];
+            // The cluster against itself: both members of a pair are its own, every lane
+            // one side of a pair.
+            let itself = LaneFields::partners(&self.fluid[a]);
+            let s = self.separations(&i, &itself, Default::default());
+            self.law.add::<false>(&i, &itself, &s, &mut own, &mut none);
+            for &b in fluid_partners {
+                let b = b as usize;
+                let j = LaneFields::partners(&self.fluid[b]);
+                let s = self.separations(&i, &j, anchor - self.clusters.fluid.anchor[b]);
+                let mut theirs = [[0.0_f32; LANES]; N];
+                self.law.add::<true>(&i, &j, &s, &mut own, &mut theirs);
+                // SAFETY: b is in this task's group or the next (see `PairLanes::sum`), and
+                // no other reference to its entry is alive.
+                let entry = unsafe { sums.get(b) };
+                fold_into(entry, &theirs);
             }
-            // Member m's sums are its quarter of the lanes, added in a fixed order.
-            for (m, member) in members.iter_mut().enumerate() {
-                *member = std::array::from_fn(|s| {
-                    let q = &sums[s][CLUSTER * m..CLUSTER * (m + 1)];
-                    (q[0] as f64 + q[1] as f64) + (q[2] as f64 + q[3] as f64)
-                });
+            for &b in ghost_partners {
+                let b = b as usize;
+                let j = LaneFields::partners(&self.ghosts[b]);
+                let s = self.separations(&i, &j, anchor - self.clusters.ghosts.anchor[b]);
+                self.law.add::<false>(&i, &j, &s, &mut own, &mut none);
+            }
+            // SAFETY: a is in this task's group.
+            let cluster = unsafe { sums.get(a) };
+            // The own lanes hold member m's terms in lanes 4m .. 4m + 4: into the entry's
+            // lanes m and m + 4, two each.
+            for (total, lanes) in cluster.iter_mut().zip(&own) {
+                for (q, t) in total.iter_mut().enumerate() {
+                    let (m, n) = (q % CLUSTER, q / CLUSTER);
+                    *t += lanes[CLUSTER * m + n] + lanes[CLUSTER * m + n + 2];
+                }
             }
         }
     }

@@ -572,7 +572,8 @@ impl NeighbourGrid {
     }
 }
 
-/// The sums of [`NeighbourGrid::for_each_pair`], shared by its column tasks.
+/// The sums of [`NeighbourGrid::for_each_pair`], shared by its column tasks (and those of
+/// the lanes' driver, shared by its group tasks on the same terms: `lanes.rs`).
 ///
 /// Soundness: a task owns one cell column cx and touches only the entries of slots in
 /// columns cx − 1 ..= cx + 1 (its own slots, and the fluid neighbours in their lists, which
