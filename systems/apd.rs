@@ -419,7 +419,7 @@ pub fn apd_sums(
             &clusters,
             &lane_sums,
             sums,
-            |[px, pz, ux, uz, dist, w, count]| ApdSum {
+            |_, [px, pz, ux, uz, dist, w, count]| ApdSum {
                 push: Vec2::new(px as Real, pz as Real),
                 du: Vec2::new(ux as Real, uz as Real),
                 dist: dist as Real,

@@ -364,12 +364,15 @@ pub fn continuity_momentum(
         let (view, out) = store.split();
         let law = RatesLaw::new(&fluid, &viscosity);
         lanes.sum(&clusters, &view, &ghosts.fields(), law, &mut lane_sums);
-        by_slot(&clusters, &lane_sums, out.rates, |[ax, az, continuity]| {
-            Rates {
+        by_slot(
+            &clusters,
+            &lane_sums,
+            out.rates,
+            |_, [ax, az, continuity]| Rates {
                 acc: Vec2::new(ax as Real, az as Real),
                 drho: continuity as Real,
-            }
-        });
+            },
+        );
         times_density(out.rates, view.rho);
         return;
     }

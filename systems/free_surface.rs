@@ -144,7 +144,9 @@ pub fn count_neighbours(
     if let Some((mut lanes, clusters)) = lanes {
         let (view, out) = store.split();
         lanes.sum(&clusters, &view, &ghosts.fields(), CountLaw, &mut lane_sums);
-        by_slot(&clusters, &lane_sums, out.neighbour_count, |[n]| n as u32);
+        by_slot(&clusters, &lane_sums, out.neighbour_count, |_, [n]| {
+            n as u32
+        });
         return;
     }
     let (view, out) = store.split();

@@ -299,12 +299,12 @@ fn pack(set: &ClusterSet, view: &FieldView<'_>, out: &mut Vec<Packed>) {
 }
 
 /// Writes each store slot's entry of `sums` (per cluster, as [`PairLanes::sum`] leaves
-/// them) into `out` (slot order) through `f`.
+/// them) into `out` (slot order) through `f(slot, sums)`.
 pub fn by_slot<T: Send, const N: usize>(
     clusters: &ClusterPairs,
     sums: &[ClusterSums<N>],
     out: &mut [T],
-    f: impl Fn([f64; N]) -> T + Sync,
+    f: impl Fn(usize, [f64; N]) -> T + Sync,
 ) {
     assert_eq!(
         out.len(),
@@ -313,12 +313,14 @@ pub fn by_slot<T: Send, const N: usize>(
     );
     out.par_iter_mut()
         .zip(clusters.position_of_slot.par_iter())
+        .enumerate()
         .with_min_len(512)
-        .for_each(|(o, &k)| {
+        .for_each(|(slot, (o, &k))| {
             let (a, n) = (k as usize / CLUSTER, k as usize % CLUSTER);
-            *o = f(std::array::from_fn(|s| {
-                sums[a][s][n] as f64 + sums[a][s][n + CLUSTER] as f64
-            }));
+            *o = f(
+                slot,
+                std::array::from_fn(|s| sums[a][s][n] as f64 + sums[a][s][n + CLUSTER] as f64),
+            );
         });
 }
 
