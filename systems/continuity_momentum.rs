@@ -12,7 +12,7 @@
 //!   where the scene has it.
 //!
 //! Each fluid pair is evaluated once for both particles (`NeighbourGrid::for_each_pair`);
-//! with `scheme.pair_kernels: Lanes` the same law runs in f32 lanes from both sides
+//! with `scheme.pair_kernels: Lanes` the same law runs in f32 lanes, each pair once too
 //! (`systems/pair_kernels.rs`).
 //! Neighbours are fluid particles and wall ghosts alike. Body forces are added afterwards, in
 //! `EvalSet::Forces`.

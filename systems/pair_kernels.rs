@@ -2,7 +2,8 @@
 //! the scalar f64 pair loops over the neighbour lists, or `Lanes`, 16 f32 lanes over clusters
 //! of four particles (the driver `src/neighbours/lanes.rs`, the relation
 //! `src/neighbours/clusters.rs`), for the rates (`continuity_momentum.rs`, Eqs. 6–9), APD's
-//! sums (`apd.rs`, Eqs. 10–11) and the free-surface count (`free_surface.rs`).
+//! sums (`apd.rs`, Eqs. 10–11), the free-surface count (`free_surface.rs`) and the Shepard
+//! filter's sums (`density_correction.rs`).
 //!
 //! What changes against the reference, and why it is allowed (issue 27's rules): the state
 //! stays f64; inside the kernels the separations, kernel values and pair terms are f32,
@@ -13,11 +14,11 @@
 //! in docs/performance.md.
 //!
 //! Only the paper's pair law is in lanes: with the Riemann solver or the laminar term the
-//! rates keep the reference loop (the scene check warns). APD's sums and the free-surface
-//! count run in lanes in either case; the count can then differ from the f64 test by one
-//! for a pair on the support's edge. VXSPH, the density filter, the layer's normals and the
-//! wall loads stay scalar f64 (so the loads balance the rates' wall forces to f32's
-//! precision, not to round-off).
+//! rates keep the reference loop (the scene check warns). APD's sums, the free-surface count
+//! and the Shepard filter run in lanes in either case; the count can then differ from the
+//! f64 test by one for a pair on the support's edge. VXSPH (the free-surface layer only),
+//! the density diffusion, the layer's normals and the wall loads stay scalar f64 (so the
+//! loads balance the rates' wall forces to f32's precision, not to round-off).
 
 use super::laminar_viscosity::LaminarViscositySpec;
 use super::neighbour_grid::build_neighbour_lists;
@@ -60,7 +61,8 @@ impl SceneBlock for PairKernels {
                     Self::path(""),
                     format!(
                         "the rates' lanes have the paper's pair law only: with scheme.{block} \
-                         the rates keep the reference loop (APD's sums still run in lanes)"
+                         the rates keep the reference loop (APD's sums, the free-surface count and the \
+                         Shepard filter still run in lanes)"
                     ),
                 );
             }

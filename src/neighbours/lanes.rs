@@ -10,7 +10,8 @@
 //!
 //! Each fluid pair is evaluated once (the half lists of [`ClusterPairs`]): the law gives a
 //! lane's terms for both particles, the own cluster's kept in the lanes, the partner's
-//! reduced over the own members and added to the partner's f64 sums. A cluster's sums so
+//! folded from 16 lanes to 8 and added to the partner's f32 sums (eight lanes per sum, two
+//! per member, added up in f64 at the end: [`by_slot`]). A cluster's sums so
 //! receive terms from the tasks of its own strip group and of the group before; those two
 //! never run at once and always in the same order (the grid's `column_schedule` over the
 //! groups), and each task walks its clusters and their partners in list order, so every sum

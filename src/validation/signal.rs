@@ -50,11 +50,14 @@ fn whole_periods(c: &[f64]) -> Option<(usize, f64)> {
 /// first maximum for 3.8 periods measured its frequency 0.3 % high that way.
 pub fn oscillation_centre(t: &[f64], x: &[f64]) -> f64 {
     let mut centre = mean(x);
+    // The last level with enough crossings to refine from (the mean, for a short record).
+    let mut good = centre;
     for _ in 0..50 {
         let c = crossings_about(t, x, centre);
         let Some((n, _)) = whole_periods(&c) else {
-            return centre;
+            return good;
         };
+        good = centre;
         let (from, to) = (c[0], c[n]);
         let (mut area, mut span) = (0.0, 0.0);
         for k in 1..x.len().min(t.len()) {
@@ -72,7 +75,7 @@ pub fn oscillation_centre(t: &[f64], x: &[f64]) -> f64 {
         }
         centre = next;
     }
-    centre
+    good
 }
 
 /// Times at which `x` crosses its [`oscillation_centre`], linearly interpolated between
