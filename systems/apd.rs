@@ -35,8 +35,7 @@
 
 use crate::clock::SimClock;
 use crate::neighbours::lanes::{
-    ClusterSums, LANES, LaneFields, LaneSums, PairLanes, PairLaw, Separations, by_slot,
-    quintic_terms,
+    LANES, LaneFields, LaneSums, PairLanes, PairLaw, Separations, by_slot, quintic_terms,
 };
 use crate::neighbours::{ClusterPairs, NeighbourGrid};
 use crate::particles::{ParticleShifts, ParticleStore, Phase, SlotScratch};
@@ -398,7 +397,6 @@ pub fn apd_sums(
     mut params: ResMut<Apd>,
     mut scratch: ResMut<SlotScratch>,
     lanes: Option<(ResMut<PairLanes>, Res<ClusterPairs>)>,
-    mut lane_sums: Local<Vec<ClusterSums<7>>>,
 ) {
     let Neighbourhood {
         grid,
@@ -414,10 +412,10 @@ pub fn apd_sums(
     if let Some((mut lanes, clusters)) = lanes {
         // `scheme.pair_kernels: Lanes`.
         let law = ApdLaw::new(&kernel, local);
-        lanes.sum(&clusters, &view, &ghost_view, law, &mut lane_sums);
+        let lane_sums = lanes.sum(&clusters, &view, &ghost_view, law);
         by_slot(
             &clusters,
-            &lane_sums,
+            lane_sums,
             sums,
             |_, [px, pz, ux, uz, dist, w, count]| ApdSum {
                 push: Vec2::new(px as Real, pz as Real),

@@ -24,8 +24,7 @@ use super::riemann_solver::{RiemannContinuity, RiemannSolver, SurfacePairs};
 use crate::fluid::Fluid;
 use crate::neighbours::ClusterPairs;
 use crate::neighbours::lanes::{
-    ClusterSums, LANES, LaneFields, LaneSums, PairLanes, PairLaw, Separations, by_slot,
-    quintic_terms,
+    LANES, LaneFields, LaneSums, PairLanes, PairLaw, Separations, by_slot, quintic_terms,
 };
 use crate::particles::{ParticleStore, Phase, Rates, SlotScratch};
 use crate::prelude::*;
@@ -351,7 +350,6 @@ pub fn continuity_momentum(
     tank: Res<TankKinematics>,
     mut scratch: ResMut<SlotScratch>,
     lanes: Option<(ResMut<PairLanes>, Res<ClusterPairs>)>,
-    mut lane_sums: Local<Vec<ClusterSums<3>>>,
 ) {
     let Neighbourhood {
         grid,
@@ -363,10 +361,10 @@ pub fn continuity_momentum(
     if let Some((mut lanes, clusters)) = lanes {
         let (view, out) = store.split();
         let law = RatesLaw::new(&fluid, &viscosity);
-        lanes.sum(&clusters, &view, &ghosts.fields(), law, &mut lane_sums);
+        let lane_sums = lanes.sum(&clusters, &view, &ghosts.fields(), law);
         by_slot(
             &clusters,
-            &lane_sums,
+            lane_sums,
             out.rates,
             |_, [ax, az, continuity]| Rates {
                 acc: Vec2::new(ax as Real, az as Real),

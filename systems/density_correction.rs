@@ -14,8 +14,7 @@
 use crate::clock::SimClock;
 use crate::fluid::Fluid;
 use crate::neighbours::lanes::{
-    ClusterSums, LANES, LaneFields, LaneSums, PairLanes, PairLaw, Separations, by_slot,
-    quintic_terms,
+    LANES, LaneFields, LaneSums, PairLanes, PairLaw, Separations, by_slot, quintic_terms,
 };
 use crate::neighbours::{ClusterPairs, NeighbourGrid};
 use crate::particles::{GhostParticles, ParticleStore, SlotScratch};
@@ -82,7 +81,6 @@ pub fn shepard_filter(
     filter: Res<ShepardFilter>,
     mut scratch: ResMut<SlotScratch>,
     lanes: Option<(ResMut<PairLanes>, Res<ClusterPairs>)>,
-    mut lane_sums: Local<Vec<ClusterSums<2>>>,
 ) {
     if !(clock.step + 1).is_multiple_of(u64::from(filter.every)) {
         return;
@@ -97,8 +95,8 @@ pub fn shepard_filter(
             inv_h: (1.0 / wide(kernel.h())) as f32,
             sigma: kernel.normalisation() as f32,
         };
-        lanes.sum(&clusters, &view, &ghost_view, law, &mut lane_sums);
-        by_slot(&clusters, &lane_sums, filtered, |i, [mass, volume]| {
+        let lane_sums = lanes.sum(&clusters, &view, &ghost_view, law);
+        by_slot(&clusters, lane_sums, filtered, |i, [mass, volume]| {
             let (m, rho) = (wide(view.mass[i]), wide(view.rho[i]));
             let w0 = wide(w0);
             ((m * w0 + mass) / (m / rho * w0 + volume)) as Real

@@ -19,7 +19,7 @@
 
 use crate::fluid::Fluid;
 use crate::neighbours::lanes::{
-    ClusterSums, LANES, LaneFields, LaneSums, PairLanes, PairLaw, Separations, by_slot,
+    LANES, LaneFields, LaneSums, PairLanes, PairLaw, Separations, by_slot,
 };
 use crate::neighbours::{ClusterPairs, NeighbourGrid};
 use crate::particles::{GhostParticles, ParticleStore, Phase};
@@ -139,14 +139,11 @@ pub fn count_neighbours(
     ghosts: Res<GhostParticles>,
     grid: Res<NeighbourGrid>,
     lanes: Option<(ResMut<PairLanes>, Res<ClusterPairs>)>,
-    mut lane_sums: Local<Vec<ClusterSums<1>>>,
 ) {
     if let Some((mut lanes, clusters)) = lanes {
         let (view, out) = store.split();
-        lanes.sum(&clusters, &view, &ghosts.fields(), CountLaw, &mut lane_sums);
-        by_slot(&clusters, &lane_sums, out.neighbour_count, |_, [n]| {
-            n as u32
-        });
+        let lane_sums = lanes.sum(&clusters, &view, &ghosts.fields(), CountLaw);
+        by_slot(&clusters, lane_sums, out.neighbour_count, |_, [n]| n as u32);
         return;
     }
     let (view, out) = store.split();

@@ -202,14 +202,17 @@ const FOLDED: usize = LANES / 2;
 /// terms for member q mod 4, which [`by_slot`] adds up in f64.
 pub type ClusterSums<const N: usize> = [[f32; FOLDED]; N];
 
-/// The lanes' instruction set, the clusters packed for the running pass and the groups'
-/// schedule, shared by the passes in lanes (no allocation once grown): present when
+/// The lanes' instruction set, the clusters packed for the running pass, its sums and the
+/// groups' schedule, shared by the passes in lanes (no allocation once grown; one buffer of
+/// sums for all, as large as the pass with the most needs): present when
 /// `scheme.pair_kernels: Lanes`.
 #[derive(Resource, Debug)]
 pub struct PairLanes {
     target: LaneTarget,
     fluid: Vec<Packed>,
     ghosts: Vec<Packed>,
+    /// The running pass's sums, `N` rows per fluid cluster.
+    sums: Vec<[f32; FOLDED]>,
     schedule: ColumnSchedule,
 }
 
@@ -226,25 +229,27 @@ impl PairLanes {
             target,
             fluid: Vec::new(),
             ghosts: Vec::new(),
+            sums: Vec::new(),
             schedule: ColumnSchedule::new(0),
         }
     }
 
     /// Packs both sets of `clusters` from the fields now, then sums `law` over every pair
-    /// of every fluid cluster into `out`, one entry per fluid cluster
-    /// ([`ClusterPairs::position_of_slot`] maps a store slot to its member).
+    /// of every fluid cluster: one entry per fluid cluster, valid until the next pass
+    /// ([`ClusterPairs::position_of_slot`] maps a store slot to its member, [`by_slot`]
+    /// reads them).
     pub fn sum<L: PairLaw<N>, const N: usize>(
         &mut self,
         clusters: &ClusterPairs,
         fluid: &FieldView<'_>,
         ghosts: &FieldView<'_>,
         law: L,
-        out: &mut Vec<ClusterSums<N>>,
-    ) {
+    ) -> &[ClusterSums<N>] {
         pack(&clusters.fluid, fluid, &mut self.fluid);
         pack(&clusters.ghosts, ghosts, &mut self.ghosts);
-        out.clear();
-        out.resize(clusters.fluid.len(), [[0.0; FOLDED]; N]);
+        self.sums.clear();
+        self.sums.resize(clusters.fluid.len() * N, [0.0; FOLDED]);
+        let (out, _) = self.sums.as_chunks_mut::<N>();
         let support = crate::math::wide(clusters.support);
         let pass = Pass {
             support2: (support * support) as f32,
@@ -262,6 +267,7 @@ impl PairLanes {
         // of groups g and g + 1 only (`ClusterPairs::group_clusters`), and the schedule never
         // runs two tasks less than three groups apart at once.
         self.schedule.run(|g| pass.run(target, g, &sums));
+        self.sums.as_chunks::<N>().0
     }
 }
 
