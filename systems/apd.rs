@@ -35,7 +35,7 @@
 
 use crate::clock::SimClock;
 use crate::neighbours::lanes::{
-    LANES, LaneFields, LaneSums, PairLanes, PairLaw, Separations, by_slot, quintic_terms,
+    LANES, LaneFields, LaneSums, PairLanes, PairLaw, Separations, by_slot, quintic_value,
 };
 use crate::neighbours::{ClusterPairs, NeighbourGrid};
 use crate::particles::{ParticleShifts, ParticleStore, Phase, SlotScratch};
@@ -307,13 +307,7 @@ impl PairLaw<7> for ApdLaw {
         for l in 0..LANES {
             let (dx, dz, r) = (s.dx[l], s.dz[l], s.r[l]);
             let on = if s.inside[l] { 1.0 } else { 0.0 };
-            let q = r * self.inv_h;
-            let pow5 = |t: f32| {
-                let t2 = t * t;
-                t2 * t2 * t
-            };
-            let [t3, t2, t1] = quintic_terms(q);
-            let w = on * self.sigma * (pow5(t3) - 6.0 * pow5(t2) + 15.0 * pow5(t1));
+            let w = on * quintic_value(r * self.inv_h, self.sigma);
             // Floored so that a particle a round-off away from its own ghost (r³ below
             // f32's range) stays finite, as in f64; the shift cap bounds it.
             let inverse_cube = on / (r * r * r).max(f32::MIN_POSITIVE);

@@ -14,7 +14,7 @@
 use crate::clock::SimClock;
 use crate::fluid::Fluid;
 use crate::neighbours::lanes::{
-    LANES, LaneFields, LaneSums, PairLanes, PairLaw, Separations, by_slot, quintic_terms,
+    LANES, LaneFields, LaneSums, PairLanes, PairLaw, Separations, by_slot, quintic_value,
 };
 use crate::neighbours::{ClusterPairs, NeighbourGrid};
 use crate::particles::{GhostParticles, ParticleStore, SlotScratch};
@@ -154,12 +154,7 @@ impl PairLaw<2> for ShepardLaw {
     ) {
         for l in 0..LANES {
             let on = if s.inside[l] { 1.0 } else { 0.0 };
-            let pow5 = |t: f32| {
-                let t2 = t * t;
-                t2 * t2 * t
-            };
-            let [t3, t2, t1] = quintic_terms(s.r[l] * self.inv_h);
-            let w = on * self.sigma * (pow5(t3) - 6.0 * pow5(t2) + 15.0 * pow5(t1));
+            let w = on * quintic_value(s.r[l] * self.inv_h, self.sigma);
             own[0][l] += j.mass[l] * w;
             own[1][l] += j.volume[l] * w;
             if MUTUAL {

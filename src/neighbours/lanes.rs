@@ -362,6 +362,17 @@ pub fn quintic_terms(q: f32) -> [f32; 3] {
     [(3.0 - q).max(0.0), (2.0 - q).max(0.0), (1.0 - q).max(0.0)]
 }
 
+/// The quintic W at q = r/h in f32, `sigma` its normalisation (`kernel.rs`).
+#[inline(always)]
+pub fn quintic_value(q: f32, sigma: f32) -> f32 {
+    let pow5 = |t: f32| {
+        let t2 = t * t;
+        t2 * t2 * t
+    };
+    let [t3, t2, t1] = quintic_terms(q);
+    sigma * (pow5(t3) - 6.0 * pow5(t2) + 15.0 * pow5(t1))
+}
+
 /// One pass's inputs.
 #[derive(Clone, Copy)]
 struct Pass<'a, L> {
