@@ -110,7 +110,8 @@ pub fn markdown(results: &[&CaseResult]) -> String {
                 "| {} | {} | {} | {}{unit} | {}{unit} | {} | {wall} | `{}` |",
                 r.name,
                 level_name(r.level),
-                m.name,
+                // A `|` in a cell (|ζ|) would end it.
+                m.name.replace('|', "\\|"),
                 number(m.value),
                 m.tolerance.describe(),
                 if m.passed() { "pass" } else { "**MISS**" },
