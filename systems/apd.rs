@@ -35,7 +35,7 @@
 
 use crate::clock::SimClock;
 use crate::neighbours::lanes::{
-    LANES, LaneFields, LaneSums, PairLanes, PairLaw, Separations, by_slot, quintic_value,
+    LANES, LaneFields, LaneKernel, LaneSums, PairLanes, PairLaw, Separations, by_slot,
 };
 use crate::neighbours::{ClusterPairs, NeighbourGrid};
 use crate::particles::{ParticleShifts, ParticleStore, Phase, SlotScratch};
@@ -274,21 +274,16 @@ impl ApdSum {
 /// Σ rᵢⱼ/r³, Σ (uᵢ − uⱼ)W, Σ r, Σ W and the count, over the pairs inside the support.
 #[derive(Clone, Copy)]
 struct ApdLaw {
-    inv_h: f32,
-    /// σ of the quintic, zero without the local coefficient (no W sums then, as in the
-    /// reference).
-    sigma: f32,
+    kernel: LaneKernel,
+    /// With the local coefficient: without it there are no W sums, as in the reference.
+    local: bool,
 }
 
 impl ApdLaw {
     fn new(kernel: &crate::kernel::QuinticKernel, local: bool) -> Self {
         Self {
-            inv_h: (1.0 / wide(kernel.h())) as f32,
-            sigma: if local {
-                kernel.normalisation() as f32
-            } else {
-                0.0
-            },
+            kernel: LaneKernel::of(kernel),
+            local,
         }
     }
 }
@@ -307,7 +302,11 @@ impl PairLaw<7> for ApdLaw {
         for l in 0..LANES {
             let (dx, dz, r) = (s.dx[l], s.dz[l], s.r[l]);
             let on = if s.inside[l] { 1.0 } else { 0.0 };
-            let w = on * quintic_value(r * self.inv_h, self.sigma);
+            let w = if self.local {
+                on * self.kernel.value(r)
+            } else {
+                0.0
+            };
             // Floored so that a particle a round-off away from its own ghost (r³ below
             // f32's range) stays finite, as in f64; the shift cap bounds it.
             let inverse_cube = on / (r * r * r).max(f32::MIN_POSITIVE);

@@ -24,7 +24,7 @@ use super::riemann_solver::{RiemannContinuity, RiemannSolver, SurfacePairs};
 use crate::fluid::Fluid;
 use crate::neighbours::ClusterPairs;
 use crate::neighbours::lanes::{
-    LANES, LaneFields, LaneSums, PairLanes, PairLaw, Separations, by_slot, quintic_terms,
+    LANES, LaneFields, LaneKernel, LaneSums, PairLanes, PairLaw, Separations, by_slot,
 };
 use crate::particles::{ParticleStore, Phase, Rates, SlotScratch};
 use crate::prelude::*;
@@ -422,9 +422,7 @@ pub fn continuity_momentum(
 /// (`scheme.pair_kernels: Lanes`, `src/neighbours/lanes.rs`).
 #[derive(Clone, Copy)]
 struct RatesLaw {
-    inv_h: f32,
-    /// −5σ/h: the quintic's W′(r) = −5σ/h ((3 − q)⁴ − 6(2 − q)⁴ + 15(1 − q)⁴).
-    derivative: f32,
+    kernel: LaneKernel,
     /// −αh (Π's numerator factor).
     alpha_h: f32,
     theta_h2: f32,
@@ -435,8 +433,7 @@ impl RatesLaw {
         let kernel = fluid.kernel;
         let h = wide(kernel.h());
         Self {
-            inv_h: (1.0 / h) as f32,
-            derivative: (-5.0 * wide(kernel.normalisation()) / h) as f32,
+            kernel: LaneKernel::of(&kernel),
             alpha_h: (-wide(viscosity.alpha) * h) as f32,
             theta_h2: (wide(viscosity.theta) * h * h) as f32,
         }
@@ -457,16 +454,9 @@ impl PairLaw<3> for RatesLaw {
     ) {
         for l in 0..LANES {
             let (dx, dz, r2, r, inside) = (s.dx[l], s.dz[l], s.r2[l], s.r[l], s.inside[l]);
-            let q = r * self.inv_h;
-            let pow4 = |t: f32| {
-                let t2 = t * t;
-                t2 * t2
-            };
-            let [t3, t2, t1] = quintic_terms(q);
-            let shape = pow4(t3) - 6.0 * pow4(t2) + 15.0 * pow4(t1);
             // ∇ᵢWᵢⱼ = rᵢⱼ W′(r)/r.
             let gradient = if inside {
-                self.derivative * shape / r
+                self.kernel.derivative(r) / r
             } else {
                 0.0
             };

@@ -14,7 +14,7 @@
 use crate::clock::SimClock;
 use crate::fluid::Fluid;
 use crate::neighbours::lanes::{
-    LANES, LaneFields, LaneSums, PairLanes, PairLaw, Separations, by_slot, quintic_value,
+    LANES, LaneFields, LaneKernel, LaneSums, PairLanes, PairLaw, Separations, by_slot,
 };
 use crate::neighbours::{ClusterPairs, NeighbourGrid};
 use crate::particles::{GhostParticles, ParticleStore, SlotScratch};
@@ -91,10 +91,7 @@ pub fn shepard_filter(
     let view = store.fields();
     let ghost_view = ghosts.fields();
     if let Some((mut lanes, clusters)) = lanes {
-        let law = ShepardLaw {
-            inv_h: (1.0 / wide(kernel.h())) as f32,
-            sigma: kernel.normalisation() as f32,
-        };
+        let law = ShepardLaw(LaneKernel::of(&kernel));
         let lane_sums = lanes.sum(&clusters, &view, &ghost_view, law);
         by_slot(&clusters, lane_sums, filtered, |i, [mass, volume]| {
             let (m, rho) = (wide(view.mass[i]), wide(view.rho[i]));
@@ -136,11 +133,7 @@ fn shepard_sums(
 /// The filter's two neighbour sums, Σⱼ mⱼWᵢⱼ and Σⱼ (mⱼ/ρⱼ)Wᵢⱼ, in f32 lanes; symmetric in the
 /// pair, the partner's terms with mᵢ and mᵢ/ρᵢ.
 #[derive(Clone, Copy)]
-struct ShepardLaw {
-    inv_h: f32,
-    /// σ of the quintic.
-    sigma: f32,
-}
+struct ShepardLaw(LaneKernel);
 
 impl PairLaw<2> for ShepardLaw {
     #[inline(always)]
@@ -154,7 +147,7 @@ impl PairLaw<2> for ShepardLaw {
     ) {
         for l in 0..LANES {
             let on = if s.inside[l] { 1.0 } else { 0.0 };
-            let w = on * quintic_value(s.r[l] * self.inv_h, self.sigma);
+            let w = on * self.0.value(s.r[l]);
             own[0][l] += j.mass[l] * w;
             own[1][l] += j.volume[l] * w;
             if MUTUAL {

@@ -25,6 +25,7 @@
 use super::SharedSums;
 use super::clusters::{CLUSTER, ClusterPairs, ClusterSet, NO_SLOT};
 use super::column_schedule::ColumnSchedule;
+use crate::kernel::QuinticKernel;
 use crate::particles::FieldView;
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
@@ -355,22 +356,56 @@ fn fold_into<const N: usize>(entry: &mut ClusterSums<N>, lanes: &LaneSums<N>) {
     sum!(0 1 2 3 4 5 6 7);
 }
 
-/// The quintic's clamped terms (3 − q)₊, (2 − q)₊, (1 − q)₊ at q = r/h, in f32: W and W′ are
-/// their fifth and fourth powers weighted 1, −6, 15 (`kernel.rs`).
-#[inline(always)]
-pub fn quintic_terms(q: f32) -> [f32; 3] {
-    [(3.0 - q).max(0.0), (2.0 - q).max(0.0), (1.0 - q).max(0.0)]
+/// The quintic kernel (`kernel.rs`) in f32, for the pair laws: W and W′ at a distance r from
+/// the clamped terms (3 − q)₊, (2 − q)₊, (1 − q)₊ at q = r/h, their fifth and fourth powers
+/// weighted 1, −6, 15, with the kernel's constants narrowed once.
+#[derive(Clone, Copy, Debug)]
+pub struct LaneKernel {
+    inv_h: f32,
+    /// σ, W's normalisation.
+    sigma: f32,
+    /// −5σ/h, W′'s.
+    derivative: f32,
 }
 
-/// The quintic W at q = r/h in f32, `sigma` its normalisation (`kernel.rs`).
-#[inline(always)]
-pub fn quintic_value(q: f32, sigma: f32) -> f32 {
-    let pow5 = |t: f32| {
-        let t2 = t * t;
-        t2 * t2 * t
-    };
-    let [t3, t2, t1] = quintic_terms(q);
-    sigma * (pow5(t3) - 6.0 * pow5(t2) + 15.0 * pow5(t1))
+impl LaneKernel {
+    /// `kernel` in f32.
+    pub fn of(kernel: &QuinticKernel) -> Self {
+        let h = crate::math::wide(kernel.h());
+        Self {
+            inv_h: (1.0 / h) as f32,
+            sigma: kernel.normalisation() as f32,
+            derivative: (-5.0 * crate::math::wide(kernel.normalisation()) / h) as f32,
+        }
+    }
+
+    #[inline(always)]
+    fn terms(&self, r: f32) -> [f32; 3] {
+        let q = r * self.inv_h;
+        [(3.0 - q).max(0.0), (2.0 - q).max(0.0), (1.0 - q).max(0.0)]
+    }
+
+    /// W(r).
+    #[inline(always)]
+    pub fn value(&self, r: f32) -> f32 {
+        let pow5 = |t: f32| {
+            let t2 = t * t;
+            t2 * t2 * t
+        };
+        let [t3, t2, t1] = self.terms(r);
+        self.sigma * (pow5(t3) - 6.0 * pow5(t2) + 15.0 * pow5(t1))
+    }
+
+    /// W′(r).
+    #[inline(always)]
+    pub fn derivative(&self, r: f32) -> f32 {
+        let pow4 = |t: f32| {
+            let t2 = t * t;
+            t2 * t2
+        };
+        let [t3, t2, t1] = self.terms(r);
+        self.derivative * (pow4(t3) - 6.0 * pow4(t2) + 15.0 * pow4(t1))
+    }
 }
 
 /// One pass's inputs.
