@@ -8,11 +8,20 @@ use std::sync::OnceLock;
 
 mod common;
 
-/// The virtual environment's Python, set up once per test process: the tests here run at
-/// once, and two `pip install`s into one fresh environment collide.
+/// The virtual environment's Python, set up once per test process and, under a lock file,
+/// by one process at a time: two `pip install`s into one fresh environment collide, and
+/// `cargo nextest` runs each test in a process of its own.
 fn python_env() -> PathBuf {
     static PYTHON: OnceLock<PathBuf> = OnceLock::new();
-    PYTHON.get_or_init(install_readers).clone()
+    PYTHON
+        .get_or_init(|| {
+            let target = common::root().join("target");
+            std::fs::create_dir_all(&target).unwrap();
+            let lock = std::fs::File::create(target.join("python-readers.lock")).unwrap();
+            lock.lock().unwrap();
+            install_readers()
+        })
+        .clone()
 }
 
 fn install_readers() -> PathBuf {

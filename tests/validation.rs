@@ -22,10 +22,11 @@ quick_suite_tests!(check:
     linear_roll_w2500,
     dam_break_front,
     dam_break_pressure,
-    spheric10_lateral,
     settled_level,
     case1,
     case2,
     bouscasse;
-    outside_ci:
+    // The longest (five minutes of one core, a third of the suite's time; CI's 20 minutes):
+    // `slosh-ecs validate --quick --only spheric10_lateral`.
+    outside_ci: spheric10_lateral,
 );
