@@ -2,7 +2,7 @@
 //! outside the schedule) reaches the next step, and the write-back marks the phase changed
 //! only where it changed.
 
-use slosh_ecs::particles::{Mass, ParticleId, ParticleStore, Velocity};
+use slosh_ecs::particles::{Density, Mass, ParticleId, ParticleStore, Velocity};
 use slosh_ecs::prelude::*;
 
 mod common;
@@ -84,4 +84,35 @@ fn the_phase_is_marked_changed_only_where_it_changed() {
         most < n / 10,
         "{most} of {n} particles marked changed in one step"
     );
+}
+
+#[test]
+fn an_edit_after_the_write_back_reaches_the_next_step() {
+    // The gather copies only particles changed since the write-back: an edit in
+    // `StepSet::Last` of step 10 (after the write-back) must be in the store when step 11
+    // begins, as one from outside the schedule must (`edits_between_steps_reach_the_store`).
+    fn halve_density_of_5(mut particles: Query<(&ParticleId, &mut Density)>, clock: Res<SimClock>) {
+        if clock.step == 10 {
+            for (id, mut rho) in &mut particles {
+                if id.0 == 5 {
+                    rho.0 *= 0.5;
+                }
+            }
+        }
+    }
+    let mut sim = sim();
+    sim.add_systems(Step, halve_density_of_5.in_set(StepSet::Last));
+    sim.run_steps(10).unwrap();
+    let halved = {
+        let mut q = sim.world.query::<(&ParticleId, &Density)>();
+        q.iter(&sim.world).find(|(id, _)| id.0 == 5).unwrap().1.0
+    };
+    sim.world.run_schedule(NeighbourSearch);
+    let store = sim.world.resource::<ParticleStore>();
+    assert_eq!(store.rho[store.slot_of_id[5] as usize], halved);
+    // An untouched particle's slot holds its components' values.
+    let mut q = sim.world.query::<(&ParticleId, &Density)>();
+    let (_, rho6) = q.iter(&sim.world).find(|(id, _)| id.0 == 6).unwrap();
+    let store = sim.world.resource::<ParticleStore>();
+    assert_eq!(store.rho[store.slot_of_id[6] as usize], rho6.0);
 }

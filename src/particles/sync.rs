@@ -5,25 +5,61 @@
 //! grid's decision ([`ParticleStore::permute`]); these systems follow `slot_of_id`.
 
 use super::{Density, Mass, ParticleId, ParticleStore, Phase, Position, Pressure, Velocity};
+use bevy_ecs::change_detection::Tick;
 use bevy_ecs::prelude::*;
+use bevy_ecs::system::SystemChangeTick;
+
+/// The change tick of the last [`write_back`]: a particle none of whose components changed
+/// after it holds in its components what its slot of the store holds, and [`gather`] leaves
+/// the slot alone. `None` until the first write-back.
+///
+/// Skipping matters on more than one thread: the store's lines were last written by the
+/// step's parallel loops on both cores, and rewriting them with the same values pulled
+/// half of them across. A component edited after the write-back, by a system of a later
+/// set, of the next step's `StepSet::First` or from outside the schedule, carries a later
+/// tick (every system run advances the world's tick, and the core's `check_state` runs
+/// after the write-back), so every edit still reaches the store.
+#[derive(Resource, Clone, Copy, Debug, Default)]
+pub struct WrittenBack(Option<Tick>);
+
+/// What [`gather`] reads of a particle: the components with their change ticks.
+type GatheredComponents = (
+    &'static ParticleId,
+    Ref<'static, Position>,
+    Ref<'static, Velocity>,
+    Ref<'static, Density>,
+    Ref<'static, Pressure>,
+    Ref<'static, Mass>,
+    Ref<'static, Phase>,
+);
 
 /// Copies position, velocity, density, pressure, mass and phase of every particle entity
+/// that changed since the last write-back ([`WrittenBack`]), all of them before the first,
 /// into its slot of the store (the pressure too, so that the initial state, before any
 /// equation-of-state evaluation, keeps its hydrostatic pressure).
 pub fn gather(
     mut store: ResMut<ParticleStore>,
-    particles: Query<(
-        &ParticleId,
-        &Position,
-        &Velocity,
-        &Density,
-        &Pressure,
-        &Mass,
-        &Phase,
-    )>,
+    written_back: Res<WrittenBack>,
+    ticks: SystemChangeTick,
+    particles: Query<GatheredComponents>,
 ) {
     let store = &mut *store;
+    let this_run = ticks.this_run();
     for (id, pos, vel, rho, pressure, mass, phase) in &particles {
+        if let Some(at) = written_back.0 {
+            let changed = [
+                pos.last_changed(),
+                vel.last_changed(),
+                rho.last_changed(),
+                pressure.last_changed(),
+                mass.last_changed(),
+                phase.last_changed(),
+            ]
+            .map(|tick| tick.is_newer_than(at, this_run));
+            if !changed.contains(&true) {
+                continue;
+            }
+        }
         let k = store.slot_of_id[id.0 as usize] as usize;
         store.pos[k] = pos.0;
         store.vel[k] = vel.0;
@@ -45,6 +81,8 @@ pub fn keep_step_start(mut store: ResMut<ParticleStore>) {
 /// for the particles that reached or left the free surface).
 pub fn write_back(
     store: Res<ParticleStore>,
+    mut written_back: ResMut<WrittenBack>,
+    ticks: SystemChangeTick,
     mut particles: Query<(
         &ParticleId,
         &mut Position,
@@ -62,4 +100,5 @@ pub fn write_back(
         p.0 = store.pressure[k];
         phase.set_if_neq(store.phase[k]);
     }
+    written_back.0 = Some(ticks.this_run());
 }
