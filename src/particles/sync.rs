@@ -13,9 +13,9 @@ use bevy_ecs::system::SystemChangeTick;
 /// after it holds in its components what its slot of the store holds, and [`gather`] leaves
 /// the slot alone. `None` until the first write-back.
 ///
-/// Skipping matters on more than one thread: the store's lines were last written by the
-/// step's parallel loops on both cores, and rewriting them with the same values pulled
-/// half of them across. A component edited after the write-back, by a system of a later
+/// Rewriting every slot with the values it already holds was a pass of six stores per
+/// particle in every step, on one thread, into lines the step's parallel loops had last
+/// written on either core. A component edited after the write-back, by a system of a later
 /// set, of the next step's `StepSet::First` or from outside the schedule, carries a later
 /// tick (every system run advances the world's tick, and the core's `check_state` runs
 /// after the write-back), so every edit still reaches the store.
