@@ -398,27 +398,35 @@ pub fn apd_sums(
     } = &neighbourhood;
     let kernel = fluid.kernel;
     let local = params.velocity == ApdVelocity::Local;
-    let sums = scratch.slice::<ApdSum>(store.len());
-    sums.fill(ApdSum::default());
+    // The neighbour counts too, where these sums stand in for the free-surface count's.
+    let counting = count_provided.is_some();
     let view = store.fields().trimmed();
     let ghost_view = ghosts.fields().trimmed();
+    params.factors.resize(store.len(), ShiftFactors::default());
     if let Some((mut lanes, clusters)) = lanes {
-        // `scheme.pair_kernels: Lanes`.
+        // `scheme.pair_kernels: Lanes`: each slot's sums, read from its cluster's lanes,
+        // go straight to its shift factors (no per-slot sums in the scratch: 56 bytes per
+        // particle less at the peak).
         let law = ApdLaw::new(&kernel, local);
         let lane_sums = lanes.sum(&clusters, &view, &ghost_view, law);
-        by_slot(
-            &clusters,
-            lane_sums,
-            sums,
-            |_, [px, pz, ux, uz, dist, w, count]| ApdSum {
-                push: Vec2::new(px as Real, pz as Real),
-                du: Vec2::new(ux as Real, uz as Real),
-                dist: dist as Real,
-                w: w as Real,
-                count: count as Real,
-            },
-        );
+        let sum_of = |[px, pz, ux, uz, dist, w, count]: [f64; 7]| ApdSum {
+            push: Vec2::new(px as Real, pz as Real),
+            du: Vec2::new(ux as Real, uz as Real),
+            dist: dist as Real,
+            w: w as Real,
+            count: count as Real,
+        };
+        by_slot(&clusters, lane_sums, &mut params.factors, |_, s| {
+            ShiftFactors::of(&sum_of(s), local)
+        });
+        if counting {
+            by_slot(&clusters, lane_sums, &mut store.neighbour_count, |_, s| {
+                sum_of(s).count as u32
+            });
+        }
     } else {
+        let sums = scratch.slice::<ApdSum>(store.len());
+        sums.fill(ApdSum::default());
         // Every sum of Eq. 10 and Eq. 11 is symmetric (Σr, N, ΣW) or antisymmetric (Σrᵢⱼ/r³,
         // Σ(uᵢ − uⱼ)W) in the pair: each fluid pair is evaluated once, for both particles.
         grid.for_each_pair(
@@ -441,23 +449,20 @@ pub fn apd_sums(
                 s_i.add(&t);
             },
         );
+        // One pass over the sums: the shift factors and the counts.
+        params
+            .factors
+            .par_iter_mut()
+            .zip(store.neighbour_count.par_iter_mut())
+            .zip(sums.par_iter())
+            .with_min_len(512)
+            .for_each(|((f, n), s)| {
+                *f = ShiftFactors::of(s, local);
+                if counting {
+                    *n = s.count as u32;
+                }
+            });
     }
-    // One pass over the sums: the shift factors, and the neighbour counts where these sums
-    // stand in for the free-surface count's.
-    let counting = count_provided.is_some();
-    let factors = &mut params.factors;
-    factors.resize(store.len(), ShiftFactors::default());
-    factors
-        .par_iter_mut()
-        .zip(store.neighbour_count.par_iter_mut())
-        .zip(sums.par_iter())
-        .with_min_len(512)
-        .for_each(|((f, n), s)| {
-            *f = ShiftFactors::of(s, local);
-            if counting {
-                *n = s.count as u32;
-            }
-        });
     // In their own pass the layer is known: its normals from the same state as the sums.
     if params.surface == SurfaceShifting::Tangent && !counting {
         surface_normals(&store, &neighbourhood, &mut params.normals);
