@@ -421,7 +421,7 @@ pub fn apd_sums(
         });
         if counting {
             by_slot(&clusters, lane_sums, &mut store.neighbour_count, |_, s| {
-                sum_of(s).count as u32
+                sum_of(s).count as u16
             });
         }
     } else {
@@ -459,7 +459,7 @@ pub fn apd_sums(
             .for_each(|((f, n), s)| {
                 *f = ShiftFactors::of(s, local);
                 if counting {
-                    *n = s.count as u32;
+                    *n = s.count as u16;
                 }
             });
     }

@@ -143,7 +143,7 @@ pub fn count_neighbours(
     if let Some((mut lanes, clusters)) = lanes {
         let (view, out) = store.split();
         let lane_sums = lanes.sum(&clusters, &view, &ghosts.fields(), CountLaw);
-        by_slot(&clusters, lane_sums, out.neighbour_count, |_, [n]| n as u32);
+        by_slot(&clusters, lane_sums, out.neighbour_count, |_, [n]| n as u16);
         return;
     }
     let (view, out) = store.split();
@@ -151,7 +151,7 @@ pub fn count_neighbours(
     // listed pair adds its in-support test (0 or 1) without a branch: in developed flow the
     // test is unpredictable and its mispredictions cost more than the count.
     let in_support = grid.support_test();
-    let inside = move |r2: Real| u32::from(in_support(r2));
+    let inside = move |r2: Real| u16::from(in_support(r2));
     out.neighbour_count.fill(0);
     grid.for_each_listed_pair(
         view.pos,
@@ -206,7 +206,7 @@ pub fn classify_free_surface(
         .zip(out.phase.par_iter_mut())
         .with_min_len(512)
         .for_each(|(&n, phase)| {
-            *phase = if n < threshold {
+            *phase = if u32::from(n) < threshold {
                 Phase::FreeSurface
             } else {
                 Phase::Interior
@@ -267,7 +267,11 @@ mod tests {
                 .enumerate()
                 .filter(|&(j, q)| j != i && inside(q));
             let exact = (fluid.count() + ghosts.iter().filter(|q| inside(q)).count()) as u32;
-            assert_eq!(s.neighbour_count[i], exact, "particle {i} at {p}");
+            assert_eq!(
+                u32::from(s.neighbour_count[i]),
+                exact,
+                "particle {i} at {p}"
+            );
         }
         // Six rows of 5 cm under a surface at 0.3 m: the top row's supports are cut by
         // about half (count < 31), those a support below the surface are full.
@@ -304,7 +308,11 @@ mod tests {
                 continue;
             }
             let exact = distances.iter().filter(|&&r| r < support).count() as u32;
-            assert_eq!(s.neighbour_count[i], exact, "particle {i} at {p}");
+            assert_eq!(
+                u32::from(s.neighbour_count[i]),
+                exact,
+                "particle {i} at {p}"
+            );
             checked += 1;
         }
         assert!(checked > s.len() / 2, "{checked} of {} checked", s.len());

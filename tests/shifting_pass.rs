@@ -22,7 +22,7 @@ fn state_after(pass: &str, overrides: &[&str], steps: u64) -> u64 {
     sim.state_hash()
 }
 
-fn counts_and_phases(sim: &Simulation) -> (Vec<u32>, Vec<Phase>) {
+fn counts_and_phases(sim: &Simulation) -> (Vec<u16>, Vec<Phase>) {
     let store = sim.world.resource::<ParticleStore>();
     (store.neighbour_count.clone(), store.phase.clone())
 }

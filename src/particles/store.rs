@@ -30,8 +30,10 @@ pub struct ParticleStore {
     pub sound_speed: Vec<Real>,
     /// Free-surface / interior.
     pub phase: Vec<Phase>,
-    /// Number of neighbours (fluid and ghost) inside the support, self excluded.
-    pub neighbour_count: Vec<u32>,
+    /// Number of neighbours (fluid and ghost) inside the support, self excluded (16 bits:
+    /// a support holds some 50 at the paper's h/Δx, a few hundred in the most crowded
+    /// splash; two bytes per particle less than a u32 at 10⁶ particles).
+    pub neighbour_count: Vec<u16>,
     /// The rates of the running evaluation: Duᵢ/Dt and Dρᵢ/Dt.
     pub rates: Vec<Rates>,
 }
@@ -193,7 +195,7 @@ pub struct PairResults<'a> {
     /// Rates.
     pub rates: &'a mut [Rates],
     /// Neighbour count.
-    pub neighbour_count: &'a mut [u32],
+    pub neighbour_count: &'a mut [u16],
     /// Phase.
     pub phase: &'a mut [Phase],
 }
