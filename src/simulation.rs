@@ -135,7 +135,7 @@ impl Simulation {
         world.insert_resource(WallContacts::default());
         world.insert_resource(ParticleShifts::default());
         world.insert_resource(SlotScratch::default());
-        world.insert_resource(sync::WrittenBack::default());
+        world.insert_resource(sync::SyncTicks::default());
         world.insert_resource(ProbeTopics::default());
         world.insert_resource(lattice.spacing);
         // Resources are entities in bevy_ecs, each in a sparse set indexed by entity: one

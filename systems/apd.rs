@@ -195,8 +195,8 @@ struct ApdSum {
 }
 
 /// What the shift of Eq. 10 needs from a particle's sums, kept from [`apd_sums`] to
-/// [`apd_shift`] (the sums themselves live in the shared scratch, which VXSPH may use in
-/// between): Σⱼ rᵢⱼ/rᵢⱼ³, and r₀ᵢ² times the local u_c of Eq. 11 (r₀ᵢ² alone with the global
+/// [`apd_shift`] (the reference loop's per-slot sums live in the shared scratch, which VXSPH
+/// may use in between; the lanes' go from their clusters' sums straight to these): Σⱼ rᵢⱼ/rᵢⱼ³, and r₀ᵢ² times the local u_c of Eq. 11 (r₀ᵢ² alone with the global
 /// velocity scale, which is known only after VXSPH). Both zero for a particle without
 /// neighbours.
 #[derive(Clone, Copy, Debug, Default)]

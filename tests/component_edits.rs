@@ -116,3 +116,28 @@ fn an_edit_after_the_write_back_reaches_the_next_step() {
     let store = sim.world.resource::<ParticleStore>();
     assert_eq!(store.rho[store.slot_of_id[6] as usize], rho6.0);
 }
+
+#[test]
+fn a_mass_edit_within_the_step_reaches_the_next_one() {
+    // The write-back never writes the mass, so an edit of it between the gather and the
+    // write-back (here in `StepSet::Boundary` of step 10) must still be gathered.
+    fn double_mass_of_9(mut particles: Query<(&ParticleId, &mut Mass)>, clock: Res<SimClock>) {
+        if clock.step == 9 {
+            for (id, mut mass) in &mut particles {
+                if id.0 == 9 {
+                    mass.0 *= 2.0;
+                }
+            }
+        }
+    }
+    let mut sim = sim();
+    sim.add_systems(Step, double_mass_of_9.in_set(StepSet::Boundary));
+    sim.run_steps(9).unwrap();
+    let before = {
+        let store = sim.world.resource::<ParticleStore>();
+        store.mass[store.slot_of_id[9] as usize]
+    };
+    sim.run_steps(2).unwrap();
+    let store = sim.world.resource::<ParticleStore>();
+    assert_eq!(store.mass[store.slot_of_id[9] as usize], 2.0 * before);
+}

@@ -9,18 +9,25 @@ use bevy_ecs::change_detection::Tick;
 use bevy_ecs::prelude::*;
 use bevy_ecs::system::SystemChangeTick;
 
-/// The change tick of the last [`write_back`]: a particle none of whose components changed
-/// after it holds in its components what its slot of the store holds, and [`gather`] leaves
-/// the slot alone. `None` until the first write-back.
+/// The change ticks of the last [`write_back`] and the last [`gather`]: a particle none of
+/// whose components changed since holds in its components what its slot of the store
+/// holds, and the gather leaves the slot alone. The fields the write-back writes
+/// (position, velocity, density, pressure, phase) are compared with its tick; the mass,
+/// which only the gather moves, with the gather's, so that an edit of it anywhere in the
+/// step reaches the next one. `None` until the first of each.
 ///
 /// Rewriting every slot with the values it already holds was a pass of six stores per
 /// particle in every step, on one thread, into lines the step's parallel loops had last
-/// written on either core. A component edited after the write-back, by a system of a later
-/// set, of the next step's `StepSet::First` or from outside the schedule, carries a later
-/// tick (every system run advances the world's tick, and the core's `check_state` runs
-/// after the write-back), so every edit still reaches the store.
+/// written on either core. A component edited after the write-back (by a system of a later
+/// set, of the next step's `StepSet::First` or from outside the schedule) carries a later
+/// tick, since every system run advances the world's tick, so every edit still reaches the
+/// store. A value written into the store directly between steps, not into the components,
+/// is no longer overwritten by them where they did not change.
 #[derive(Resource, Clone, Copy, Debug, Default)]
-pub struct WrittenBack(Option<Tick>);
+pub struct SyncTicks {
+    written_back: Option<Tick>,
+    gathered: Option<Tick>,
+}
 
 /// What [`gather`] reads of a particle: the components with their change ticks.
 type GatheredComponents = (
@@ -34,29 +41,28 @@ type GatheredComponents = (
 );
 
 /// Copies position, velocity, density, pressure, mass and phase of every particle entity
-/// that changed since the last write-back ([`WrittenBack`]), all of them before the first,
+/// that changed since the last write-back ([`SyncTicks`]), all of them before the first,
 /// into its slot of the store (the pressure too, so that the initial state, before any
 /// equation-of-state evaluation, keeps its hydrostatic pressure).
 pub fn gather(
     mut store: ResMut<ParticleStore>,
-    written_back: Res<WrittenBack>,
+    mut sync: ResMut<SyncTicks>,
     ticks: SystemChangeTick,
     particles: Query<GatheredComponents>,
 ) {
     let store = &mut *store;
     let this_run = ticks.this_run();
     for (id, pos, vel, rho, pressure, mass, phase) in &particles {
-        if let Some(at) = written_back.0 {
+        if let (Some(written_back), Some(gathered)) = (sync.written_back, sync.gathered) {
             let changed = [
                 pos.last_changed(),
                 vel.last_changed(),
                 rho.last_changed(),
                 pressure.last_changed(),
-                mass.last_changed(),
                 phase.last_changed(),
             ]
-            .map(|tick| tick.is_newer_than(at, this_run));
-            if !changed.contains(&true) {
+            .map(|tick| tick.is_newer_than(written_back, this_run));
+            if !changed.contains(&true) && !mass.last_changed().is_newer_than(gathered, this_run) {
                 continue;
             }
         }
@@ -68,6 +74,7 @@ pub fn gather(
         store.mass[k] = mass.0;
         store.phase[k] = *phase;
     }
+    sync.gathered = Some(this_run);
 }
 
 /// Keeps the positions the step starts from, in the slots the search left them in.
@@ -81,7 +88,7 @@ pub fn keep_step_start(mut store: ResMut<ParticleStore>) {
 /// for the particles that reached or left the free surface).
 pub fn write_back(
     store: Res<ParticleStore>,
-    mut written_back: ResMut<WrittenBack>,
+    mut sync: ResMut<SyncTicks>,
     ticks: SystemChangeTick,
     mut particles: Query<(
         &ParticleId,
@@ -100,5 +107,5 @@ pub fn write_back(
         p.0 = store.pressure[k];
         phase.set_if_neq(store.phase[k]);
     }
-    written_back.0 = Some(ticks.this_run());
+    sync.written_back = Some(ticks.this_run());
 }
