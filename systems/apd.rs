@@ -35,7 +35,7 @@
 
 use crate::clock::SimClock;
 use crate::neighbours::lanes::{
-    LANES, LaneFields, LaneKernel, LaneSums, PairLanes, PairLaw, Separations, by_slot,
+    LANES, LaneFields, LaneKernel, LaneSums, PairLanes, PairLaw, Separations, for_each_slot,
 };
 use crate::neighbours::{ClusterPairs, NeighbourGrid};
 use crate::particles::{ParticleShifts, ParticleStore, Phase, SlotScratch};
@@ -196,8 +196,9 @@ struct ApdSum {
 
 /// What the shift of Eq. 10 needs from a particle's sums, kept from [`apd_sums`] to
 /// [`apd_shift`] (the reference loop's per-slot sums live in the shared scratch, which VXSPH
-/// may use in between; the lanes' go from their clusters' sums straight to these): Σⱼ rᵢⱼ/rᵢⱼ³, and r₀ᵢ² times the local u_c of Eq. 11 (r₀ᵢ² alone with the global
-/// velocity scale, which is known only after VXSPH). Both zero for a particle without
+/// may use in between; the lanes' go from their clusters' sums straight to these): Σⱼ
+/// rᵢⱼ/rᵢⱼ³, and r₀ᵢ² times the local u_c of Eq. 11 (r₀ᵢ² alone with the global velocity
+/// scale, which is known only after VXSPH). Both zero for a particle without
 /// neighbours.
 #[derive(Clone, Copy, Debug, Default)]
 struct ShiftFactors {
@@ -400,9 +401,22 @@ pub fn apd_sums(
     let local = params.velocity == ApdVelocity::Local;
     // The neighbour counts too, where these sums stand in for the free-surface count's.
     let counting = count_provided.is_some();
-    let view = store.fields().trimmed();
+    let n = store.len();
+    let (view, out) = store.split();
+    let view = view.trimmed();
     let ghost_view = ghosts.fields().trimmed();
-    params.factors.resize(store.len(), ShiftFactors::default());
+    params.factors.resize(n, ShiftFactors::default());
+    // One pass over the sums: the shift factors and the counts.
+    let finish = |s: &ApdSum, (factors, count): (&mut ShiftFactors, &mut u16)| {
+        *factors = ShiftFactors::of(s, local);
+        if counting {
+            *count = s.count as u16;
+        }
+    };
+    let outputs = params
+        .factors
+        .par_iter_mut()
+        .zip(out.neighbour_count.par_iter_mut());
     if let Some((mut lanes, clusters)) = lanes {
         // `scheme.pair_kernels: Lanes`: each slot's sums, read from its cluster's lanes,
         // go straight to its shift factors (no per-slot sums in the scratch: 56 bytes per
@@ -416,16 +430,11 @@ pub fn apd_sums(
             w: w as Real,
             count: count as Real,
         };
-        by_slot(&clusters, lane_sums, &mut params.factors, |_, s| {
-            ShiftFactors::of(&sum_of(s), local)
+        for_each_slot(&clusters, lane_sums, outputs, |_, s, slot| {
+            finish(&sum_of(s), slot)
         });
-        if counting {
-            by_slot(&clusters, lane_sums, &mut store.neighbour_count, |_, s| {
-                sum_of(s).count as u16
-            });
-        }
     } else {
-        let sums = scratch.slice::<ApdSum>(store.len());
+        let sums = scratch.slice::<ApdSum>(n);
         sums.fill(ApdSum::default());
         // Every sum of Eq. 10 and Eq. 11 is symmetric (Σr, N, ΣW) or antisymmetric (Σrᵢⱼ/r³,
         // Σ(uᵢ − uⱼ)W) in the pair: each fluid pair is evaluated once, for both particles.
@@ -449,19 +458,10 @@ pub fn apd_sums(
                 s_i.add(&t);
             },
         );
-        // One pass over the sums: the shift factors and the counts.
-        params
-            .factors
-            .par_iter_mut()
-            .zip(store.neighbour_count.par_iter_mut())
+        outputs
             .zip(sums.par_iter())
             .with_min_len(512)
-            .for_each(|((f, n), s)| {
-                *f = ShiftFactors::of(s, local);
-                if counting {
-                    *n = s.count as u16;
-                }
-            });
+            .for_each(|(slot, s)| finish(s, slot));
     }
     // In their own pass the layer is known: its normals from the same state as the sums.
     if params.surface == SurfaceShifting::Tangent && !counting {

@@ -314,20 +314,34 @@ pub fn by_slot<T: Send, const N: usize>(
     out: &mut [T],
     f: impl Fn(usize, [f64; N]) -> T + Sync,
 ) {
+    for_each_slot(clusters, sums, out.par_iter_mut(), |slot, s, o| {
+        *o = f(slot, s)
+    });
+}
+
+/// Calls `f(slot, sums, item)` for each store slot with its entry of `sums` and the slot's
+/// item of `out` (one item per slot, in slot order: several outputs zipped, written in one
+/// pass).
+pub fn for_each_slot<O: Send, const N: usize>(
+    clusters: &ClusterPairs,
+    sums: &[ClusterSums<N>],
+    out: impl IndexedParallelIterator<Item = O>,
+    f: impl Fn(usize, [f64; N], O) + Sync,
+) {
     assert_eq!(
         out.len(),
         clusters.position_of_slot.len(),
         "the clusters were built for another store"
     );
-    out.par_iter_mut()
-        .zip(clusters.position_of_slot.par_iter())
+    out.zip(clusters.position_of_slot.par_iter())
         .enumerate()
         .with_min_len(512)
         .for_each(|(slot, (o, &k))| {
             let (a, n) = (k as usize / CLUSTER, k as usize % CLUSTER);
-            *o = f(
+            f(
                 slot,
                 std::array::from_fn(|s| sums[a][s][n] as f64 + sums[a][s][n + CLUSTER] as f64),
+                o,
             );
         });
 }
@@ -364,8 +378,8 @@ pub struct LaneKernel {
     inv_h: f32,
     /// σ, W's normalisation.
     sigma: f32,
-    /// −5σ/h, W′'s.
-    derivative: f32,
+    /// −5σ/h, W′'s normalisation.
+    derivative_scale: f32,
 }
 
 impl LaneKernel {
@@ -375,7 +389,7 @@ impl LaneKernel {
         Self {
             inv_h: (1.0 / h) as f32,
             sigma: kernel.normalisation() as f32,
-            derivative: (-5.0 * crate::math::wide(kernel.normalisation()) / h) as f32,
+            derivative_scale: (-5.0 * crate::math::wide(kernel.normalisation()) / h) as f32,
         }
     }
 
@@ -404,7 +418,7 @@ impl LaneKernel {
             t2 * t2
         };
         let [t3, t2, t1] = self.terms(r);
-        self.derivative * (pow4(t3) - 6.0 * pow4(t2) + 15.0 * pow4(t1))
+        self.derivative_scale * (pow4(t3) - 6.0 * pow4(t2) + 15.0 * pow4(t1))
     }
 }
 
