@@ -35,7 +35,7 @@
 
 use crate::clock::SimClock;
 use crate::neighbours::lanes::{
-    LANES, LaneFields, LaneKernel, LaneSums, PairLanes, PairLaw, Separations, for_each_slot,
+    LANES, LaneFields, LaneKernel, LaneSums, PairLanes, PairLaw, Reads, Separations, for_each_slot,
 };
 use crate::neighbours::{ClusterPairs, NeighbourGrid};
 use crate::particles::{ParticleShifts, ParticleStore, Phase, SlotScratch};
@@ -290,6 +290,11 @@ impl ApdLaw {
 }
 
 impl PairLaw<7> for ApdLaw {
+    const READS: Reads = Reads {
+        velocity: true,
+        ..Reads::POSITIONS
+    };
+
     /// Per lane, for i: rᵢⱼ/r³, (uᵢ − uⱼ)W, r, W and 1; for j the antisymmetric two negated.
     #[inline(always)]
     fn add<const MUTUAL: bool>(

@@ -14,7 +14,7 @@
 use crate::clock::SimClock;
 use crate::fluid::Fluid;
 use crate::neighbours::lanes::{
-    LANES, LaneFields, LaneKernel, LaneSums, PairLanes, PairLaw, Separations, by_slot,
+    LANES, LaneFields, LaneKernel, LaneSums, PairLanes, PairLaw, Reads, Separations, by_slot,
 };
 use crate::neighbours::{ClusterPairs, NeighbourGrid};
 use crate::particles::{GhostParticles, ParticleStore, SlotScratch};
@@ -136,6 +136,11 @@ fn shepard_sums(
 struct ShepardLaw(LaneKernel);
 
 impl PairLaw<2> for ShepardLaw {
+    const READS: Reads = Reads {
+        mass: true,
+        ..Reads::POSITIONS
+    };
+
     #[inline(always)]
     fn add<const MUTUAL: bool>(
         &self,

@@ -19,7 +19,7 @@
 
 use crate::fluid::Fluid;
 use crate::neighbours::lanes::{
-    LANES, LaneFields, LaneSums, PairLanes, PairLaw, Separations, by_slot,
+    LANES, LaneFields, LaneSums, PairLanes, PairLaw, Reads, Separations, by_slot,
 };
 use crate::neighbours::{ClusterPairs, NeighbourGrid};
 use crate::particles::{GhostParticles, ParticleStore, Phase};
@@ -172,6 +172,8 @@ pub fn count_neighbours(
 struct CountLaw;
 
 impl PairLaw<1> for CountLaw {
+    const READS: Reads = Reads::POSITIONS;
+
     #[inline(always)]
     fn add<const MUTUAL: bool>(
         &self,

@@ -177,8 +177,40 @@ impl Separations {
     }
 }
 
+/// Which fields of [`LaneFields`] a law reads beside the positions: the pack fills only
+/// those (it reads the store's f64 fields, often last written by the other core, and so
+/// costs about its bytes; the count reads a quarter of the rates').
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Reads {
+    /// `u`, `w`.
+    pub velocity: bool,
+    /// `rho`, `c`, `pressure_term`.
+    pub pressure: bool,
+    /// `mass`, `volume`.
+    pub mass: bool,
+}
+
+impl Reads {
+    /// The positions only.
+    pub const POSITIONS: Self = Self {
+        velocity: false,
+        pressure: false,
+        mass: false,
+    };
+    /// Every field.
+    pub const EVERYTHING: Self = Self {
+        velocity: true,
+        pressure: true,
+        mass: true,
+    };
+}
+
 /// What a pass sums in lanes: `N` sums per particle.
 pub trait PairLaw<const N: usize>: Copy + Send + Sync {
+    /// The fields [`PairLaw::add`] reads of `i` and `j` beside `x` and `z` (the others are
+    /// NaN).
+    const READS: Reads;
+
     /// Adds what the pairs of the lanes contribute: to `own` the own cluster's members'
     /// terms (`i`), and, when `MUTUAL`, to `theirs` the partner's (`j`; then `s` are the
     /// separations rᵢ − rⱼ as for `own`). A lane not `inside` must add zero; written without
@@ -246,8 +278,8 @@ impl PairLanes {
         ghosts: &FieldView<'_>,
         law: L,
     ) -> &[ClusterSums<N>] {
-        pack(&clusters.fluid, fluid, &mut self.fluid);
-        pack(&clusters.ghosts, ghosts, &mut self.ghosts);
+        pack(&clusters.fluid, fluid, L::READS, &mut self.fluid);
+        pack(&clusters.ghosts, ghosts, L::READS, &mut self.ghosts);
         self.sums.clear();
         self.sums.resize(clusters.fluid.len() * N, [0.0; FOLDED]);
         let (out, _) = self.sums.as_chunks_mut::<N>();
@@ -277,8 +309,8 @@ impl PairLanes {
 /// each other; what they add goes to padding's own sums, which nobody reads.
 const PAD_OFFSET: f32 = 1.0e3;
 
-/// Packs every cluster of `set` from `view`.
-fn pack(set: &ClusterSet, view: &FieldView<'_>, out: &mut Vec<Packed>) {
+/// Packs every cluster of `set` from `view`: the positions and the fields of `reads`.
+fn pack(set: &ClusterSet, view: &FieldView<'_>, reads: Reads, out: &mut Vec<Packed>) {
     out.resize(set.len(), Packed::default());
     out.par_iter_mut()
         .enumerate()
@@ -294,14 +326,28 @@ fn pack(set: &ClusterSet, view: &FieldView<'_>, out: &mut Vec<Packed>) {
                 }
                 let k = slot as usize;
                 let r = view.pos[k] - anchor;
-                let (rho, mass) = (view.rho[k], view.mass[k]);
                 (p.x[m], p.z[m]) = (r.x as f32, r.y as f32);
-                (p.u[m], p.w[m]) = (view.vel[k].x as f32, view.vel[k].y as f32);
-                p.rho[m] = rho as f32;
-                p.c[m] = view.sound_speed[k] as f32;
-                p.pressure_term[m] = (view.pressure[k] / (rho * rho)) as f32;
-                p.mass[m] = mass as f32;
-                p.volume[m] = (mass / rho) as f32;
+                // A field the law does not read is NaN, so that a law that reads one it did
+                // not declare fails its tests instead of reading an earlier pass's value.
+                let nan = f32::NAN;
+                (p.u[m], p.w[m]) = if reads.velocity {
+                    (view.vel[k].x as f32, view.vel[k].y as f32)
+                } else {
+                    (nan, nan)
+                };
+                let rho = view.rho[k];
+                (p.rho[m], p.c[m], p.pressure_term[m]) = if reads.pressure {
+                    let pressure_term = view.pressure[k] / (rho * rho);
+                    (rho as f32, view.sound_speed[k] as f32, pressure_term as f32)
+                } else {
+                    (nan, nan, nan)
+                };
+                (p.mass[m], p.volume[m]) = if reads.mass {
+                    let mass = view.mass[k];
+                    (mass as f32, (mass / rho) as f32)
+                } else {
+                    (nan, nan)
+                };
             }
         });
 }
