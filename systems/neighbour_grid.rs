@@ -8,7 +8,7 @@
 //! into them in place; the ghosts are then re-decided and binned, and one scan of the cell
 //! blocks builds the neighbour lists that every pair loop walks until the next rebuild.
 
-use crate::neighbours::NeighbourGrid;
+use crate::neighbours::{KeepNeighbourLists, NeighbourGrid, NeighbourListsOptional};
 use crate::particles::{GhostParticles, ParticleStore, SlotScratch};
 use crate::prelude::*;
 
@@ -31,12 +31,16 @@ impl Plugin for NeighbourGridPlugin {
 /// Measures the largest move since the grid was built and over the last step (from the
 /// step-start positions the engine kept), fits the skin to the latter, and, when the
 /// particles have moved too far for the kept neighbour lists, re-sorts them by cell and
-/// marks the grid rebuilt.
+/// marks the grid rebuilt. Decides first whether the grid keeps lists at all
+/// ([`NeighbourListsOptional`]; a change rebuilds it now).
 pub fn sort_into_cells(
     mut grid: ResMut<NeighbourGrid>,
     mut store: ResMut<ParticleStore>,
     mut scratch: ResMut<SlotScratch>,
+    optional: Option<Res<NeighbourListsOptional>>,
+    keep: Option<Res<KeepNeighbourLists>>,
 ) {
+    grid.set_keeps_lists(optional.is_none() || keep.is_some());
     let store = &mut *store;
     grid.rebuilt = false;
     let (mut farthest, mut last_move) = (0.0_f64, 0.0_f64);

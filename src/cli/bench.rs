@@ -9,7 +9,7 @@
 
 use super::load_scene;
 use crate::checkpoint::Checkpoint;
-use crate::neighbours::NeighbourGrid;
+use crate::neighbours::{ClusterPairs, NeighbourGrid};
 use crate::particles::{GhostParticles, ParticleStore};
 use crate::profile::SetProfile;
 use crate::scene::Scene;
@@ -193,6 +193,10 @@ fn time_round(
     };
     let steps = args.steps as f64;
     let grid = sim.world.resource::<NeighbourGrid>();
+    let walked = match sim.world.get_resource::<ClusterPairs>() {
+        Some(clusters) if !grid.keeps_lists() => clusters.walked_pairs(),
+        _ => grid.listed_pairs(),
+    };
     let rebuilds = grid.rebuilds - rebuilds_before;
     let threads = rayon::current_num_threads();
     let mut json = serde_json::json!({
@@ -201,9 +205,10 @@ fn time_round(
         "particles": sim.particle_count(),
         "ghosts": ghosts,
         "neighbours_per_particle": pairs as f64 / particles,
-        // Entries of the kept lists (within support + skin), and the skin at the end: what
-        // the pair loops walk, against what they evaluate.
-        "listed_neighbours_per_particle": grid.listed_pairs() as f64 / particles,
+        // Entries of the kept lists (within support + skin), or with the lanes and no lists
+        // the lanes' pairs, and the skin at the end: what the pair loops walk, against what
+        // they evaluate.
+        "listed_neighbours_per_particle": walked as f64 / particles,
         "skin_over_support": grid.skin / grid.support,
         "steps": args.steps,
         // Simulated time at the first timed step [s]: the warm-up's, after the checkpoint's

@@ -247,6 +247,19 @@ impl ClusterPairs {
         );
         (&self.partners[start..ghost], &self.partners[ghost..end])
     }
+
+    /// The pairs the lanes walk per pass, directed as [`super::NeighbourGrid::listed_pairs`]
+    /// counts them: 16 lanes per cluster against itself and per ghost partner, twice 16 per
+    /// fluid partner (each lane one pair for both particles), padding lanes included.
+    pub fn walked_pairs(&self) -> usize {
+        let lanes = super::lanes::LANES;
+        let clusters = self.start.len().saturating_sub(1);
+        let fluid: usize = (0..clusters)
+            .map(|a| (self.ghost_start[a] - self.start[a]) as usize)
+            .sum();
+        let ghosts = self.partners.len() - fluid;
+        lanes * (clusters + 2 * fluid + ghosts)
+    }
 }
 
 #[cfg(test)]

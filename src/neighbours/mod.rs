@@ -73,6 +73,23 @@ pub const LIST_BLOCK: usize = 512;
 /// those inside the support are visited (a stack buffer of this many slots).
 pub const WALK_CHUNK: usize = 64;
 
+/// Present when no pass of the scene walks the neighbour lists' pairs
+/// ([`NeighbourGrid::for_each_pair`], [`NeighbourGrid::for_each_listed_pair`]): the pair
+/// passes in lanes walk cluster pairs instead (`scheme.pair_kernels: Lanes` without the
+/// Riemann solver, the laminar term or the density diffusion, whose pair loops have no
+/// lanes). The grid then keeps no lists (86 bytes per particle), unless a plugin inserts
+/// [`KeepNeighbourLists`], and [`NeighbourGrid::for_each_neighbour`] and
+/// [`NeighbourGrid::for_each_ghost_neighbour`] walk the cells around the particle instead:
+/// the same neighbours in the same order, the same bits.
+#[derive(Resource, Debug)]
+pub struct NeighbourListsOptional;
+
+/// Inserted by a plugin whose systems walk [`NeighbourGrid::for_each_pair`] or
+/// [`NeighbourGrid::for_each_listed_pair`]: the grid keeps its lists even where
+/// [`NeighbourListsOptional`] would drop them.
+#[derive(Resource, Debug)]
+pub struct KeepNeighbourLists;
+
 /// Cell grid with the slot ranges of fluid particles and of ghosts in each cell.
 #[derive(Resource, Debug)]
 pub struct NeighbourGrid {
@@ -113,6 +130,8 @@ pub struct NeighbourGrid {
     pub jump_margin: Real,
     /// No rebuild yet, or one requested: the next search rebuilds.
     stale: bool,
+    /// Whether [`Self::build_lists`] lists the neighbours (see [`NeighbourListsOptional`]).
+    keeps_lists: bool,
     /// The lists of each block of [`LIST_BLOCK`] slots.
     lists: Vec<ListBlock>,
     /// Store slot i's lists in `lists[i / LIST_BLOCK]`.
@@ -143,6 +162,7 @@ impl NeighbourGrid {
             rebuilds: 0,
             jump_margin: skin / 8.0,
             stale: true,
+            keeps_lists: true,
             lists: Vec::new(),
             bounds: Vec::new(),
             columns: Mutex::new(ColumnSchedule::new(0)),
@@ -264,11 +284,30 @@ impl NeighbourGrid {
         }
     }
 
+    /// Whether the grid lists the neighbours ([`NeighbourListsOptional`]).
+    pub fn keeps_lists(&self) -> bool {
+        self.keeps_lists
+    }
+
+    /// Lists the neighbours from the next rebuild on, or stops listing them and frees the
+    /// lists.
+    pub fn set_keeps_lists(&mut self, keep: bool) {
+        if keep != self.keeps_lists {
+            self.keeps_lists = keep;
+            self.lists = Vec::new();
+            self.bounds = Vec::new();
+            self.stale = true;
+        }
+    }
+
     /// Builds the neighbour lists of all fluid particles from the binned positions: every
     /// fluid particle in a later slot (j > i: each fluid pair is listed once, by its lower
     /// slot) and every ghost within support + skin, in ascending slot order.
     pub fn build_lists(&mut self, fluid_pos: &[Point], ghost_pos: &[Point]) {
         use rayon::prelude::*;
+        if !self.keeps_lists {
+            return;
+        }
         let n = fluid_pos.len();
         let reach = self.support + self.skin;
         self.lists
@@ -362,6 +401,25 @@ impl NeighbourGrid {
     ) {
         let fluid = &fluid.trimmed();
         let (origin, cell_size) = (self.origin, self.cell_size);
+        if !self.keeps_lists {
+            // Without lists, the whole cell block: the same neighbours in ascending slot
+            // order, as the lists give them.
+            for (starts, view) in [
+                (&self.fluid_start, fluid),
+                (&self.ghost_start, &ghosts.trimmed()),
+            ] {
+                for rows in block_rows(origin, cell_size, self.nx, self.nz, starts, p) {
+                    for (j, &q) in view.pos.iter().enumerate().take(rows.end).skip(rows.start) {
+                        let r_ij = narrow2(p - q);
+                        let r2 = r_ij.length_squared();
+                        if self.in_support(r2) {
+                            f(view, j, r_ij, r2.sqrt());
+                        }
+                    }
+                }
+            }
+            return;
+        }
         for rows in block_rows(origin, cell_size, self.nx, self.nz, &self.fluid_start, p) {
             let earlier = rows.start.min(i)..rows.end.min(i);
             for begin in earlier.clone().step_by(WALK_CHUNK) {
@@ -419,6 +477,19 @@ impl NeighbourGrid {
         ghost_pos: &[Point],
         mut f: impl FnMut(usize, Vec2, Real),
     ) {
+        if !self.keeps_lists {
+            let (origin, cell_size) = (self.origin, self.cell_size);
+            for rows in block_rows(origin, cell_size, self.nx, self.nz, &self.ghost_start, p) {
+                for (j, &q) in ghost_pos.iter().enumerate().take(rows.end).skip(rows.start) {
+                    let r_ij = narrow2(p - q);
+                    let r2 = r_ij.length_squared();
+                    if self.in_support(r2) {
+                        f(j, r_ij, r2.sqrt());
+                    }
+                }
+            }
+            return;
+        }
         let b = self.bounds[i];
         if b.ghost == b.end {
             return;
@@ -524,6 +595,11 @@ impl NeighbourGrid {
         pair: impl Fn(&mut S, &mut S, usize, usize, Vec2, Real) + Sync,
         ghost_pair: impl Fn(&mut S, usize, usize, Vec2, Real) + Sync,
     ) {
+        assert!(
+            self.keeps_lists,
+            "the neighbour grid keeps no lists (NeighbourListsOptional): a plugin whose \
+             systems walk the listed pairs inserts KeepNeighbourLists"
+        );
         assert_eq!(sums.len(), self.bounds.len(), "one sum per listed slot");
         assert_eq!(
             positions.len(),
@@ -892,7 +968,7 @@ mod tests {
 
     #[test]
     fn a_particle_meets_all_its_neighbours_in_ascending_slots_after_moving_within_the_skin() {
-        let (grid, mut pos, ghosts) = cloud(60, 20, None);
+        let (mut grid, mut pos, ghosts) = cloud(60, 20, None);
         // Every particle moved by up to just under half the skin since the lists were built.
         for (k, p) in pos.iter_mut().enumerate() {
             let angle = k as Real * 2.399;
@@ -907,26 +983,58 @@ mod tests {
             ..store.fields()
         };
         let ghost_view = ghost_store.fields();
+        let inside = grid.support_test();
         let within = |p: Point, all: &[Point]| -> Vec<usize> {
             (0..all.len())
-                .filter(|&j| grid.in_support(narrow2(p - all[j]).length_squared()))
+                .filter(|&j| inside(narrow2(p - all[j]).length_squared()))
                 .collect()
         };
-        for (i, &p) in pos.iter().enumerate() {
-            let (mut fluid, mut wall) = (Vec::new(), Vec::new());
-            grid.for_each_neighbour(i, p, &fluid_view, &ghost_view, |view, j, r_ij, r| {
-                assert_eq!(r_ij, narrow2(p - view.pos[j]));
-                assert_eq!(r, r_ij.length());
-                if std::ptr::eq(view.pos.as_ptr(), pos.as_ptr()) {
-                    fluid.push(j);
-                } else {
-                    wall.push(j);
-                }
-            });
-            assert!(fluid.len() > 5, "slot {i}: only {} neighbours", fluid.len());
-            assert_eq!(fluid, within(p, &pos), "slot {i}: fluid neighbours");
-            assert_eq!(wall, within(p, &ghosts), "slot {i}: ghosts");
+        // With the lists, and walking the cells without them (`NeighbourListsOptional`).
+        for keep in [true, false] {
+            grid.set_keeps_lists(keep);
+            for (i, &p) in pos.iter().enumerate() {
+                let (mut fluid, mut wall, mut walls_alone) = (Vec::new(), Vec::new(), Vec::new());
+                grid.for_each_neighbour(i, p, &fluid_view, &ghost_view, |view, j, r_ij, r| {
+                    assert_eq!(r_ij, narrow2(p - view.pos[j]));
+                    assert_eq!(r, r_ij.length());
+                    if std::ptr::eq(view.pos.as_ptr(), pos.as_ptr()) {
+                        fluid.push(j);
+                    } else {
+                        wall.push(j);
+                    }
+                });
+                grid.for_each_ghost_neighbour(i, p, &ghosts, |j, r_ij, r| {
+                    assert_eq!((r_ij, r), (narrow2(p - ghosts[j]), r_ij.length()));
+                    walls_alone.push(j);
+                });
+                assert!(fluid.len() > 5, "slot {i}: only {} neighbours", fluid.len());
+                assert_eq!(
+                    fluid,
+                    within(p, &pos),
+                    "slot {i}, lists {keep}: fluid neighbours"
+                );
+                assert_eq!(wall, within(p, &ghosts), "slot {i}, lists {keep}: ghosts");
+                assert_eq!(
+                    walls_alone, wall,
+                    "slot {i}, lists {keep}: the ghosts alone"
+                );
+            }
         }
+    }
+
+    #[test]
+    #[should_panic(expected = "KeepNeighbourLists")]
+    fn the_listed_pairs_without_lists_say_which_resource_keeps_them() {
+        let (mut grid, pos, ghosts) = cloud(20, 10, None);
+        grid.set_keeps_lists(false);
+        let mut sums = vec![0u32; pos.len()];
+        grid.for_each_pair(
+            &pos,
+            &ghosts,
+            &mut sums,
+            |a, _, _, _, _, _| *a += 1,
+            |_, _, _, _, _| {},
+        );
     }
 
     #[test]
