@@ -26,7 +26,7 @@ use super::neighbour_grid::build_neighbour_lists;
 use super::riemann_solver::RiemannSolverSpec;
 use crate::neighbours::lanes::{LaneTarget, PairLanes};
 use crate::neighbours::{ClusterPairs, NeighbourListsOptional};
-use crate::particles::GhostParticles;
+use crate::particles::{GhostParticles, SlotScratch};
 use crate::prelude::*;
 use crate::scene::{Findings, Form, SceneBlock, Section};
 
@@ -113,6 +113,7 @@ pub fn build_cluster_pairs(
     grid: Res<NeighbourGrid>,
     store: Res<ParticleStore>,
     ghosts: Res<GhostParticles>,
+    mut scratch: ResMut<SlotScratch>,
 ) {
     if grid.rebuilt {
         clusters.build(
@@ -120,6 +121,7 @@ pub fn build_cluster_pairs(
             &ghosts.pos,
             grid.support,
             grid.support + grid.skin,
+            &mut scratch,
         );
     }
 }

@@ -139,16 +139,23 @@ pub fn vxsph(
     } = neighbourhood;
     let kernel = fluid.kernel;
     let eps = params.epsilon;
-    // Room for a layer of every slot (the rates take more of the scratch than that), filled
-    // in one pass over the phases and cut to the layer.
+    // Room for the layer rounded up to a sixteenth of the store: the shared scratch grows
+    // (it never shrinks) only when the layer passes a new sixteenth, and with the lanes,
+    // whose passes take little of the scratch, a room for every slot was 20 bytes per
+    // particle at the peak.
     let n = store.len();
-    let (slots, velocities) = scratch.parts::<(u32, Vec2)>((n, n));
-    let mut layer_len = 0;
-    for (i, phase) in (0u32..).zip(&store.phase) {
-        if *phase == Phase::FreeSurface {
-            slots[layer_len] = i;
-            layer_len += 1;
-        }
+    let layer_len = store
+        .phase
+        .iter()
+        .filter(|p| **p == Phase::FreeSurface)
+        .count();
+    let room = layer_len.next_multiple_of(n.div_ceil(16).max(1)).min(n);
+    let (slots, velocities) = scratch.parts::<(u32, Vec2)>((room, room));
+    let free_surface = (0u32..)
+        .zip(&store.phase)
+        .filter(|(_, p)| **p == Phase::FreeSurface);
+    for (slot, (i, _)) in slots.iter_mut().zip(free_surface) {
+        *slot = i;
     }
     let (layer, corrections) = (&slots[..layer_len], &mut velocities[..layer_len]);
     let view = store.fields();

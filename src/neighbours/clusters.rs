@@ -27,6 +27,7 @@
 
 use super::NeighbourGrid;
 use crate::math::{Point, Real, wide};
+use crate::particles::SlotScratch;
 use bevy_ecs::prelude::*;
 use std::ops::Range;
 
@@ -50,14 +51,6 @@ pub struct ClusterSet {
     high: Vec<Point>,
     /// The clusters of strip `s` are `strip_start[s] .. strip_start[s + 1]`.
     strip_start: Vec<u32>,
-    /// Build scratch: the set's slots in strip order.
-    order: Vec<u32>,
-    /// Build scratch: each slot's strip.
-    strip: Vec<u32>,
-    /// Build scratch: the counting sort's cursors.
-    cursor: Vec<u32>,
-    /// Build scratch: each slot's place in strip order.
-    rank: Vec<u32>,
 }
 
 impl ClusterSet {
@@ -72,20 +65,28 @@ impl ClusterSet {
     }
 
     /// Cuts `pos` into clusters: strips of `width` from `x_min`, `strips` of them, sorted by
-    /// height (then slot) within a strip, four at a time.
-    fn build(&mut self, pos: &[Point], x_min: f64, width: f64, strips: usize) {
+    /// height (then slot) within a strip, four at a time. The sort's working arrays are
+    /// taken from `scratch`.
+    fn build(
+        &mut self,
+        pos: &[Point],
+        x_min: f64,
+        width: f64,
+        strips: usize,
+        scratch: &mut SlotScratch,
+    ) {
         let strip_of = |p: Point| (((p.x - x_min) / width) as usize).min(strips - 1);
+        let n = pos.len();
+        let (strip, rank, order, cursor) = scratch.parts::<(u32, u32, u32, u32)>((n, n, n, strips));
         // A counting sort by strip, stable in slot order.
-        self.strip.clear();
-        self.strip.extend(pos.iter().map(|&p| strip_of(p) as u32));
+        for (s, &p) in strip.iter_mut().zip(pos) {
+            *s = strip_of(p) as u32;
+        }
         let mut start = std::mem::take(&mut self.strip_start);
         start.resize(strips + 1, 0);
-        self.cursor.resize(strips, 0);
-        self.rank.resize(pos.len(), 0);
-        NeighbourGrid::counting_sort(&self.strip, &mut start, &mut self.cursor, &mut self.rank);
-        self.order.resize(pos.len(), 0);
-        for (k, &r) in self.rank.iter().enumerate() {
-            self.order[r as usize] = k as u32;
+        NeighbourGrid::counting_sort(strip, &mut start, cursor, rank);
+        for (k, &r) in rank.iter().enumerate() {
+            order[r as usize] = k as u32;
         }
         self.slots.clear();
         self.anchor.clear();
@@ -93,7 +94,7 @@ impl ClusterSet {
         self.high.clear();
         let mut clusters = 0u32;
         for s in 0..strips {
-            let members = &mut self.order[start[s] as usize..start[s + 1] as usize];
+            let members = &mut order[start[s] as usize..start[s + 1] as usize];
             members.sort_unstable_by(|&a, &b| {
                 pos[a as usize]
                     .y
@@ -165,9 +166,17 @@ pub struct ClusterPairs {
 impl ClusterPairs {
     /// Rebuilds the clusters and their partner lists from the positions the neighbour grid
     /// was just rebuilt with, for pairs within `reach` (the grid's support + skin).
-    /// `support` sets the strip width (half of it). No allocation once the buffers have
-    /// grown to the largest counts seen.
-    pub fn build(&mut self, fluid_pos: &[Point], ghost_pos: &[Point], support: Real, reach: Real) {
+    /// `support` sets the strip width (half of it). The build's working arrays are taken
+    /// from the passes' shared `scratch`. No allocation once the buffers have grown to the
+    /// largest counts seen.
+    pub fn build(
+        &mut self,
+        fluid_pos: &[Point],
+        ghost_pos: &[Point],
+        support: Real,
+        reach: Real,
+        scratch: &mut SlotScratch,
+    ) {
         self.support = support;
         let (support, reach) = (wide(support), wide(reach));
         let width = 0.5 * support;
@@ -180,8 +189,8 @@ impl ClusterPairs {
             (x_min, x_max) = (0.0, 0.0);
         }
         let strips = ((x_max - x_min) / width) as usize + 1;
-        self.fluid.build(fluid_pos, x_min, width, strips);
-        self.ghosts.build(ghost_pos, x_min, width, strips);
+        self.fluid.build(fluid_pos, x_min, width, strips, scratch);
+        self.ghosts.build(ghost_pos, x_min, width, strips, scratch);
         // Two clusters more than this many strips apart are more than the reach apart.
         let reach_strips = ((reach / width).ceil() as usize).max(1);
         self.group_strips = reach_strips;
@@ -284,7 +293,14 @@ mod tests {
         let ghosts = cloud(60, 0.01, Point::new(-0.04, -0.04));
         let (support, reach) = (0.04, 0.044);
         let mut c = ClusterPairs::default();
-        c.build(&fluid, &ghosts, support as Real, reach as Real);
+        let mut scratch = SlotScratch::default();
+        c.build(
+            &fluid,
+            &ghosts,
+            support as Real,
+            reach as Real,
+            &mut scratch,
+        );
         // Every slot once; padding only at the end of a cluster.
         let mut seen = vec![0; fluid.len()];
         for (k, &s) in c.fluid.slots.iter().enumerate() {
