@@ -1,0 +1,76 @@
+//! The neighbour lists under `scheme.pair_kernels: Lanes`: the grid keeps none where no pass
+//! walks listed pairs, and a user's system that walks them keeps them by inserting
+//! `KeepNeighbourLists`.
+
+mod common;
+
+use slosh_ecs::neighbours::{KeepNeighbourLists, NeighbourGrid};
+use slosh_ecs::particles::GhostParticles;
+use slosh_ecs::prelude::*;
+
+/// Fluid pairs and (fluid, ghost) pairs inside the support, counted by a user's pair loop.
+#[derive(Resource, Default)]
+struct PairsCounted(Vec<u32>);
+
+fn count_pairs(
+    grid: Res<NeighbourGrid>,
+    store: Res<ParticleStore>,
+    ghosts: Res<GhostParticles>,
+    mut counted: ResMut<PairsCounted>,
+) {
+    let mut sums = vec![0u32; store.len()];
+    grid.for_each_pair(
+        &store.pos,
+        &ghosts.pos,
+        &mut sums,
+        |a, b, _, _, _, _| {
+            *a += 1;
+            *b += 1;
+        },
+        |a, _, _, _, _| *a += 1,
+    );
+    counted.0 = sums;
+}
+
+fn lanes_case1(overrides: &[&str]) -> Simulation {
+    let mut all = vec!["scheme.pair_kernels=Lanes"];
+    all.extend_from_slice(overrides);
+    Simulation::from_scene(&common::coarse_case1(&all))
+}
+
+#[test]
+fn the_lanes_keep_no_lists_unless_a_pass_walks_them() {
+    let mut lanes = lanes_case1(&[]);
+    lanes.run_steps(3).unwrap();
+    assert!(!lanes.world.resource::<NeighbourGrid>().keeps_lists());
+    // The Riemann solver's rates keep the reference loop, over the lists.
+    let mut riemann = lanes_case1(&[
+        "scheme.riemann_solver=Some((limiter: 3.0, continuity: Dynamic, surface_pairs: NoJump))",
+    ]);
+    riemann.run_steps(3).unwrap();
+    assert!(riemann.world.resource::<NeighbourGrid>().keeps_lists());
+    let mut reference = Simulation::from_scene(&common::coarse_case1(&[]));
+    reference.run_steps(3).unwrap();
+    assert!(reference.world.resource::<NeighbourGrid>().keeps_lists());
+}
+
+#[test]
+fn a_users_pair_loop_keeps_the_lists_and_sees_the_lanes_neighbours() {
+    let mut sim = lanes_case1(&[]);
+    sim.insert_resource(KeepNeighbourLists);
+    sim.insert_resource(PairsCounted::default());
+    sim.add_systems(Step, count_pairs.in_set(StepSet::Probes));
+    sim.run_steps(20).unwrap();
+    assert!(sim.world.resource::<NeighbourGrid>().keeps_lists());
+    // The pairs of the end-of-step positions, as the lanes' free-surface count (f32 on the
+    // support's edge: a pair may count on one side only).
+    let counted = &sim.world.resource::<PairsCounted>().0;
+    let store = sim.world.resource::<ParticleStore>();
+    let differ = counted
+        .iter()
+        .zip(&store.neighbour_count)
+        .filter(|(a, b)| **a != u32::from(**b))
+        .count();
+    assert!(counted.iter().all(|&n| n > 0));
+    assert!(differ <= store.len() / 100, "{differ} counts differ");
+}
