@@ -24,7 +24,7 @@ use super::riemann_solver::{RiemannContinuity, RiemannSolver, SurfacePairs};
 use crate::fluid::Fluid;
 use crate::neighbours::ClusterPairs;
 use crate::neighbours::lanes::{
-    LANES, LaneFields, LaneKernel, LaneSums, PairLanes, PairLaw, Reads, Separations, by_slot,
+    LANES, LaneFields, LaneKernel, LaneSums, PairLanes, PairLaw, Separations, by_slot,
 };
 use crate::particles::{ParticleStore, Phase, Rates, SlotScratch};
 use crate::prelude::*;
@@ -441,8 +441,6 @@ impl RatesLaw {
 }
 
 impl PairLaw<3> for RatesLaw {
-    const READS: Reads = Reads::EVERYTHING;
-
     /// Duᵢ/Dt (x, z) and Σⱼ (mⱼ/ρⱼ) uᵢⱼ·∇ᵢWᵢⱼ: −mⱼ (pᵢ/ρᵢ² + pⱼ/ρⱼ² + Πᵢⱼ) ∇ᵢWᵢⱼ and
     /// (mⱼ/ρⱼ) uᵢⱼ·∇ᵢWᵢⱼ per lane; for j the same with mᵢ, ∇ⱼWⱼᵢ = −∇ᵢWᵢⱼ and uⱼᵢ = −uᵢⱼ.
     #[inline(always)]

@@ -125,6 +125,8 @@ pub struct DensityDiffusion {
 
 impl Plugin for DensityDiffusionPlugin {
     fn build(&self, sim: &mut Simulation) {
+        // Its pair loops walk the listed pairs (no lanes for them).
+        sim.insert_resource(crate::neighbours::KeepNeighbourLists);
         sim.insert_resource(DensityDiffusion {
             delta: self.delta,
             near_surface: self.near_surface,

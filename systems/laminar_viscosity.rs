@@ -91,6 +91,8 @@ pub struct LaminarViscosity {
 
 impl Plugin for LaminarViscosityPlugin {
     fn build(&self, sim: &mut Simulation) {
+        // The rates with the laminar term walk the listed pairs (no lanes for them).
+        sim.insert_resource(crate::neighbours::KeepNeighbourLists);
         sim.insert_resource(self.0);
     }
 }

@@ -6,7 +6,9 @@
 //! [`NeighbourGrid::needs_rebuild`]), a stable counting sort by cell, in particle-id order
 //! (O(N), no allocation after the first step), decides new slots and the store is permuted
 //! into them in place; the ghosts are then re-decided and binned, and one scan of the cell
-//! blocks builds the neighbour lists that every pair loop walks until the next rebuild.
+//! blocks builds the neighbour lists that the pair loops walk until the next rebuild (none
+//! where the pair passes run in lanes and nothing else walks them:
+//! `NeighbourListsOptional`).
 
 use crate::neighbours::{KeepNeighbourLists, NeighbourGrid, NeighbourListsOptional};
 use crate::particles::{GhostParticles, ParticleStore, SlotScratch};

@@ -20,7 +20,6 @@
 //! the density diffusion, the layer's normals and the wall loads stay scalar f64 (so the
 //! loads balance the rates' wall forces to f32's precision, not to round-off).
 
-use super::density_diffusion::DensityDiffusionSpec;
 use super::laminar_viscosity::LaminarViscositySpec;
 use super::neighbour_grid::build_neighbour_lists;
 use super::riemann_solver::RiemannSolverSpec;
@@ -70,32 +69,20 @@ impl SceneBlock for PairKernels {
         }
     }
 
-    fn plugin(&self, scene: &Scene) -> Option<Box<dyn Plugin>> {
-        // The passes without lanes walk the neighbour lists' pairs.
-        let walks_listed_pairs = scene.get::<RiemannSolverSpec>().is_some()
-            || scene.get::<LaminarViscositySpec>().is_some()
-            || scene.get::<DensityDiffusionSpec>().is_some();
-        (*self == PairKernels::Lanes).then(|| {
-            Box::new(PairLanesPlugin {
-                lists: !walks_listed_pairs,
-            }) as Box<dyn Plugin>
-        })
+    fn plugin(&self, _scene: &Scene) -> Option<Box<dyn Plugin>> {
+        (*self == PairKernels::Lanes).then(|| Box::new(PairLanesPlugin) as Box<dyn Plugin>)
     }
 }
 
 /// Builds the cluster pairs with the neighbour grid; the pair passes that have lanes find
-/// them and [`PairLanes`] and sum in lanes.
-pub struct PairLanesPlugin {
-    /// Whether the grid may drop its neighbour lists ([`NeighbourListsOptional`]): no pass
-    /// of the scheme walks the listed pairs.
-    pub lists: bool,
-}
+/// them and [`PairLanes`] and sum in lanes. The grid may then drop its neighbour lists
+/// ([`NeighbourListsOptional`]); the plugins whose pair loops have no lanes (the Riemann
+/// solver's and the laminar term's rates, the density diffusion) keep them.
+pub struct PairLanesPlugin;
 
 impl Plugin for PairLanesPlugin {
     fn build(&self, sim: &mut Simulation) {
-        if self.lists {
-            sim.insert_resource(NeighbourListsOptional);
-        }
+        sim.insert_resource(NeighbourListsOptional);
         sim.insert_resource(ClusterPairs::default());
         sim.insert_resource(PairLanes::new(LaneTarget::detect()));
         sim.add_systems(

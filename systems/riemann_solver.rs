@@ -132,6 +132,8 @@ pub struct RiemannSolver {
 
 impl Plugin for RiemannSolverPlugin {
     fn build(&self, sim: &mut Simulation) {
+        // The rates with P* and u* walk the listed pairs (no lanes for them).
+        sim.insert_resource(crate::neighbours::KeepNeighbourLists);
         sim.insert_resource(self.0);
     }
 }

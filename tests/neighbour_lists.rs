@@ -7,6 +7,8 @@ mod common;
 use slosh_ecs::neighbours::{KeepNeighbourLists, NeighbourGrid};
 use slosh_ecs::particles::GhostParticles;
 use slosh_ecs::prelude::*;
+use slosh_ecs::systems::free_surface::{classify_free_surface, count_neighbours};
+use slosh_ecs::systems::wall_loads::WallLoads;
 
 /// Fluid pairs and (fluid, ghost) pairs inside the support, counted by a user's pair loop.
 #[derive(Resource, Default)]
@@ -55,15 +57,49 @@ fn the_lanes_keep_no_lists_unless_a_pass_walks_them() {
 }
 
 #[test]
+fn a_run_without_lists_is_the_run_with_them_to_the_last_bit() {
+    // Past a Shepard filter step (every 30) and the rebuilds of the first steps: VXSPH, the
+    // wall loads and the layer's normals walk the cells without the lists.
+    for overrides in [
+        vec!["loads=true"],
+        vec!["scheme.shifting=Some((velocity: Local, beta: 0.02, surface: Tangent))"],
+    ] {
+        let mut without = lanes_case1(&overrides);
+        let mut with = lanes_case1(&overrides);
+        with.insert_resource(KeepNeighbourLists);
+        without.run_steps(40).unwrap();
+        with.run_steps(40).unwrap();
+        assert!(!without.world.resource::<NeighbourGrid>().keeps_lists());
+        assert!(with.world.resource::<NeighbourGrid>().keeps_lists());
+        assert_eq!(without.state_hash(), with.state_hash(), "{overrides:?}");
+        // The loads are read, not integrated: compared apart.
+        let loads = |sim: &Simulation| sim.world.get_resource::<WallLoads>().copied();
+        assert_eq!(loads(&without), loads(&with), "{overrides:?}");
+        if overrides == ["loads=true"] {
+            assert!(
+                loads(&with).is_some_and(|l| l.force.y != 0.0),
+                "no loads measured"
+            );
+        }
+    }
+}
+
+#[test]
 fn a_users_pair_loop_keeps_the_lists_and_sees_the_lanes_neighbours() {
     let mut sim = lanes_case1(&[]);
     sim.insert_resource(KeepNeighbourLists);
     sim.insert_resource(PairsCounted::default());
-    sim.add_systems(Step, count_pairs.in_set(StepSet::Probes));
+    sim.add_systems(
+        Step,
+        count_pairs
+            .after(count_neighbours)
+            .before(classify_free_surface)
+            .in_set(StepSet::FreeSurface),
+    );
     sim.run_steps(20).unwrap();
     assert!(sim.world.resource::<NeighbourGrid>().keeps_lists());
-    // The pairs of the end-of-step positions, as the lanes' free-surface count (f32 on the
-    // support's edge: a pair may count on one side only).
+    // The pairs of the positions the lanes' free-surface count saw (f32 on the support's
+    // edge: a pair may count on one side only).
     let counted = &sim.world.resource::<PairsCounted>().0;
     let store = sim.world.resource::<ParticleStore>();
     let differ = counted
@@ -72,5 +108,5 @@ fn a_users_pair_loop_keeps_the_lists_and_sees_the_lanes_neighbours() {
         .filter(|(a, b)| **a != u32::from(**b))
         .count();
     assert!(counted.iter().all(|&n| n > 0));
-    assert!(differ <= store.len() / 100, "{differ} counts differ");
+    assert!(differ <= store.len() / 200, "{differ} counts differ");
 }

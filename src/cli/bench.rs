@@ -189,7 +189,19 @@ fn time_round(
     let pairs: u64 = if store.neighbour_count.iter().any(|&c| c > 0) {
         store.neighbour_count.iter().map(|&c| u64::from(c)).sum()
     } else {
-        sim.world.resource::<NeighbourGrid>().listed_pairs() as u64
+        // No free-surface count in the scene: counted here, once, outside the timing.
+        let grid = sim.world.resource::<NeighbourGrid>();
+        let (view, ghosts) = (
+            store.fields(),
+            sim.world.resource::<GhostParticles>().fields(),
+        );
+        (0..store.len())
+            .map(|i| {
+                let mut n = 0;
+                grid.for_each_neighbour(i, store.pos[i], &view, &ghosts, |_, _, _, _| n += 1);
+                n
+            })
+            .sum()
     };
     let steps = args.steps as f64;
     let grid = sim.world.resource::<NeighbourGrid>();

@@ -207,9 +207,9 @@ impl Reads {
 
 /// What a pass sums in lanes: `N` sums per particle.
 pub trait PairLaw<const N: usize>: Copy + Send + Sync {
-    /// The fields [`PairLaw::add`] reads of `i` and `j` beside `x` and `z` (the others are
-    /// NaN).
-    const READS: Reads;
+    /// The fields [`PairLaw::add`] reads of `i` and `j` beside `x` and `z`; the others are
+    /// NaN (finite on padding members). Every field unless a law says less.
+    const READS: Reads = Reads::EVERYTHING;
 
     /// Adds what the pairs of the lanes contribute: to `own` the own cluster's members'
     /// terms (`i`), and, when `MUTUAL`, to `theirs` the partner's (`j`; then `s` are the
@@ -335,15 +335,15 @@ fn pack(set: &ClusterSet, view: &FieldView<'_>, reads: Reads, out: &mut Vec<Pack
                 } else {
                     (nan, nan)
                 };
-                let rho = view.rho[k];
                 (p.rho[m], p.c[m], p.pressure_term[m]) = if reads.pressure {
+                    let rho = view.rho[k];
                     let pressure_term = view.pressure[k] / (rho * rho);
                     (rho as f32, view.sound_speed[k] as f32, pressure_term as f32)
                 } else {
                     (nan, nan, nan)
                 };
                 (p.mass[m], p.volume[m]) = if reads.mass {
-                    let mass = view.mass[k];
+                    let (mass, rho) = (view.mass[k], view.rho[k]);
                     (mass as f32, (mass / rho) as f32)
                 } else {
                     (nan, nan)

@@ -22,7 +22,9 @@
 //! [`NeighbourGrid::for_each_neighbour`] gives one particle all its neighbours, for the
 //! passes that run on a part of the particles (VXSPH: the free-surface layer) or of the
 //! steps (the Shepard filter); it finds the fluid neighbours in earlier slots in the cell
-//! block, without a branch, and the others in the list.
+//! block, without a branch, and the others in the list. With the pair passes in lanes
+//! (`clusters.rs`, `lanes.rs`) the lists may be left out ([`NeighbourListsOptional`]): the
+//! second traversal then walks the cell block for all of them.
 //!
 //! The lists stay valid while no particle has moved more than half the skin since they were
 //! built (no pair can then have closed in from beyond support + skin to inside the support),
@@ -73,12 +75,12 @@ pub const LIST_BLOCK: usize = 512;
 /// those inside the support are visited (a stack buffer of this many slots).
 pub const WALK_CHUNK: usize = 64;
 
-/// Present when no pass of the scene walks the neighbour lists' pairs
-/// ([`NeighbourGrid::for_each_pair`], [`NeighbourGrid::for_each_listed_pair`]): the pair
-/// passes in lanes walk cluster pairs instead (`scheme.pair_kernels: Lanes` without the
-/// Riemann solver, the laminar term or the density diffusion, whose pair loops have no
-/// lanes). The grid then keeps no lists (86 bytes per particle), unless a plugin inserts
-/// [`KeepNeighbourLists`], and [`NeighbourGrid::for_each_neighbour`] and
+/// Inserted with the pair passes in lanes (`scheme.pair_kernels: Lanes`), which walk
+/// cluster pairs instead of the neighbour lists' pairs ([`NeighbourGrid::for_each_pair`],
+/// [`NeighbourGrid::for_each_listed_pair`]). The grid then keeps no lists (86 bytes per
+/// particle), unless a plugin whose systems walk them inserts [`KeepNeighbourLists`] (the
+/// Riemann solver's, the laminar term's and the density diffusion's do: their pair loops
+/// have no lanes), and [`NeighbourGrid::for_each_neighbour`] and
 /// [`NeighbourGrid::for_each_ghost_neighbour`] walk the cells around the particle instead:
 /// the same neighbours in the same order, the same bits.
 #[derive(Resource, Debug)]
@@ -290,8 +292,9 @@ impl NeighbourGrid {
     }
 
     /// Lists the neighbours from the next rebuild on, or stops listing them and frees the
-    /// lists.
-    pub fn set_keeps_lists(&mut self, keep: bool) {
+    /// lists; a change requests a rebuild, which must come before the next walk (the
+    /// neighbour search calls this before its rebuild test).
+    pub(crate) fn set_keeps_lists(&mut self, keep: bool) {
         if keep != self.keeps_lists {
             self.keeps_lists = keep;
             self.lists = Vec::new();
@@ -379,7 +382,7 @@ impl NeighbourGrid {
     /// support of store slot `i` at its current position `p`, with 0 < r < support, in
     /// ascending slot order (the fluid particles, then the ghosts). `view` is `fluid` or
     /// `ghosts`, whichever j belongs to, so the pair body is written once. Valid while no
-    /// particle has moved more than half the skin since [`Self::build_lists`].
+    /// particle has moved more than half the skin since the grid was rebuilt.
     ///
     /// The lists hold each fluid pair once, in its lower slot's tail, so the fluid
     /// neighbours in earlier slots (j < i) are found in the cell block around p (a

@@ -2,7 +2,8 @@
 //!
 //! Several passes need working arrays as long as the store, but only while they run: the
 //! rates' packed sides, APD's pair sums, VXSPH's layer, the Shepard filter's densities, the
-//! re-sort's keys. Held in each pass's own resource they add up (about 150 bytes per
+//! re-sort's keys, the lanes' cluster build. A request that grows with the flow (VXSPH's,
+//! with the layer) can grow the buffer in a later step. Held in each pass's own resource they add up (about 150 bytes per
 //! particle); taken from one shared buffer they cost the largest of them, about 56
 //! (docs/notes/performance-journal.md, "Memory: the passes share one scratch").
 //!
