@@ -175,6 +175,10 @@ pub struct Apd {
     /// Whether the free-surface layer is shifted too.
     pub surface: SurfaceShifting,
     factors: Vec<ShiftFactors>,
+    /// With the lanes and the sums in a pass of their own, the [`PairLanes`] pass (its
+    /// number) whose sums [`apd_shift`] reads the factors from, instead of `factors` (24
+    /// bytes per particle fewer: no pass runs in between).
+    lanes_pass: Option<u64>,
     /// With [`SurfaceShifting::Tangent`], −Σⱼ Vⱼ∇ᵢWᵢⱼ of each free-surface slot (others
     /// unset), taken from the state the sums saw; empty otherwise.
     normals: Vec<Vec2>,
@@ -232,6 +236,18 @@ impl ShiftFactors {
 }
 
 impl ApdSum {
+    /// A slot's sums as [`ApdLaw`] gives them from the lanes.
+    #[inline]
+    fn of_lanes([px, pz, ux, uz, dist, w, count]: [f64; 7]) -> Self {
+        Self {
+            push: Vec2::new(px as Real, pz as Real),
+            du: Vec2::new(ux as Real, uz as Real),
+            dist: dist as Real,
+            w: w as Real,
+            count: count as Real,
+        }
+    }
+
     /// The terms of the pair (i, j) for particle i; `kernel` for the local coefficient.
     #[inline(always)]
     fn pair(
@@ -343,6 +359,7 @@ impl Plugin for ApdPlugin {
             max_shift: self.max_shift,
             surface: self.surface,
             factors: Vec::new(),
+            lanes_pass: None,
             normals: Vec::new(),
         });
         // A shift is a jump beyond the motion with the velocity: the kept neighbour lists
@@ -410,63 +427,66 @@ pub fn apd_sums(
     let (view, out) = store.split();
     let view = view.trimmed();
     let ghost_view = ghosts.fields().trimmed();
-    params.factors.resize(n, ShiftFactors::default());
-    // One pass over the sums: the shift factors and the counts.
-    let finish = |s: &ApdSum, (factors, count): (&mut ShiftFactors, &mut u16)| {
-        *factors = ShiftFactors::of(s, local);
-        if counting {
-            *count = s.count as u16;
+    params.lanes_pass = None;
+    match lanes {
+        Some((mut lanes, clusters)) if !counting => {
+            // `scheme.pair_kernels: Lanes`, in a pass of their own: the sums stay in the
+            // lanes until the shift, the next system, reads them (no per-slot sums in the
+            // scratch, no factors kept: 80 bytes per particle less at the peak).
+            lanes.sum(&clusters, &view, &ghost_view, ApdLaw::new(&kernel, local));
+            params.lanes_pass = Some(lanes.passes());
+            params.factors = Vec::new();
         }
-    };
-    let outputs = params
-        .factors
-        .par_iter_mut()
-        .zip(out.neighbour_count.par_iter_mut());
-    if let Some((mut lanes, clusters)) = lanes {
-        // `scheme.pair_kernels: Lanes`: each slot's sums, read from its cluster's lanes,
-        // go straight to its shift factors (no per-slot sums in the scratch: 56 bytes per
-        // particle less at the peak).
-        let law = ApdLaw::new(&kernel, local);
-        let lane_sums = lanes.sum(&clusters, &view, &ghost_view, law);
-        let sum_of = |[px, pz, ux, uz, dist, w, count]: [f64; 7]| ApdSum {
-            push: Vec2::new(px as Real, pz as Real),
-            du: Vec2::new(ux as Real, uz as Real),
-            dist: dist as Real,
-            w: w as Real,
-            count: count as Real,
-        };
-        for_each_slot(&clusters, lane_sums, outputs, |_, s, slot| {
-            finish(&sum_of(s), slot)
-        });
-    } else {
-        let sums = scratch.slice::<ApdSum>(n);
-        sums.fill(ApdSum::default());
-        // Every sum of Eq. 10 and Eq. 11 is symmetric (Σr, N, ΣW) or antisymmetric (Σrᵢⱼ/r³,
-        // Σ(uᵢ − uⱼ)W) in the pair: each fluid pair is evaluated once, for both particles.
-        grid.for_each_pair(
-            view.pos,
-            ghost_view.pos,
-            sums,
-            move |s_i, s_j, i, j, r_ij, r| {
-                let t = ApdSum::pair(view.vel[i], view.vel[j], r_ij, r, local.then_some(&kernel));
-                s_i.add(&t);
-                s_j.add_mirrored(&t);
-            },
-            move |s_i, i, j, r_ij, r| {
-                let t = ApdSum::pair(
-                    view.vel[i],
-                    ghost_view.vel[j],
-                    r_ij,
-                    r,
-                    local.then_some(&kernel),
+        lanes => {
+            params.factors.resize(n, ShiftFactors::default());
+            // One pass over the sums: the shift factors and the counts.
+            let finish = |s: &ApdSum, (factors, count): (&mut ShiftFactors, &mut u16)| {
+                *factors = ShiftFactors::of(s, local);
+                if counting {
+                    *count = s.count as u16;
+                }
+            };
+            let outputs = params
+                .factors
+                .par_iter_mut()
+                .zip(out.neighbour_count.par_iter_mut());
+            if let Some((mut lanes, clusters)) = lanes {
+                // `scheme.pair_kernels: Lanes` in the free-surface count's pass: each
+                // slot's sums, read from its cluster's lanes, go straight to its shift
+                // factors and its count.
+                let law = ApdLaw::new(&kernel, local);
+                let lane_sums = lanes.sum(&clusters, &view, &ghost_view, law);
+                for_each_slot(&clusters, lane_sums, outputs, |_, s, slot| {
+                    finish(&ApdSum::of_lanes(s), slot)
+                });
+            } else {
+                let sums = scratch.slice::<ApdSum>(n);
+                sums.fill(ApdSum::default());
+                // Every sum of Eq. 10 and Eq. 11 is symmetric (Σr, N, ΣW) or antisymmetric
+                // (Σrᵢⱼ/r³, Σ(uᵢ − uⱼ)W) in the pair: each fluid pair is evaluated once, for
+                // both particles.
+                grid.for_each_pair(
+                    view.pos,
+                    ghost_view.pos,
+                    sums,
+                    move |s_i, s_j, i, j, r_ij, r| {
+                        let kernel = local.then_some(&kernel);
+                        let t = ApdSum::pair(view.vel[i], view.vel[j], r_ij, r, kernel);
+                        s_i.add(&t);
+                        s_j.add_mirrored(&t);
+                    },
+                    move |s_i, i, j, r_ij, r| {
+                        let kernel = local.then_some(&kernel);
+                        let t = ApdSum::pair(view.vel[i], ghost_view.vel[j], r_ij, r, kernel);
+                        s_i.add(&t);
+                    },
                 );
-                s_i.add(&t);
-            },
-        );
-        outputs
-            .zip(sums.par_iter())
-            .with_min_len(512)
-            .for_each(|(slot, s)| finish(s, slot));
+                outputs
+                    .zip(sums.par_iter())
+                    .with_min_len(512)
+                    .for_each(|(slot, s)| finish(s, slot));
+            }
+        }
     }
     // In their own pass the layer is known: its normals from the same state as the sums.
     if params.surface == SurfaceShifting::Tangent && !counting {
@@ -483,6 +503,7 @@ pub fn apd_shift(
     tank: Res<Tank>,
     params: Res<Apd>,
     mut shifts: ResMut<ParticleShifts>,
+    lanes: Option<(Res<PairLanes>, Res<ClusterPairs>)>,
 ) {
     let scale = params.beta * clock.dt as Real;
     // The factors hold r₀ᵢ² u_c with the local scale; the global one multiplies them here.
@@ -494,50 +515,65 @@ pub fn apd_shift(
             .reduce(|| 0.0, Real::max),
         ApdVelocity::Local => 1.0,
     };
+    let local = params.velocity == ApdVelocity::Local;
     let tangent = params.surface == SurfaceShifting::Tangent;
     let normals = &params.normals;
     let cap = params.max_shift;
     shifts.by_slot.resize(store.len(), Vec2::ZERO);
     let ParticleStore { pos, phase, .. } = &mut *store;
-    pos.par_iter_mut()
-        .zip(shifts.by_slot.par_iter_mut())
-        .zip(params.factors.par_iter())
-        .enumerate()
-        .with_min_len(512)
-        .for_each(|(i, ((p, moved), f))| {
-            let surface = match phase[i] {
-                Phase::Interior => false,
-                Phase::FreeSurface if tangent => true,
-                _ => return,
-            };
-            if f.weight == 0.0 {
+    let tank = &*tank;
+    let shift_one = |i: usize, f: &ShiftFactors, (p, moved): (&mut Point, &mut Vec2)| {
+        let surface = match phase[i] {
+            Phase::Interior => false,
+            Phase::FreeSurface if tangent => true,
+            _ => return,
+        };
+        if f.weight == 0.0 {
+            return;
+        }
+        // δrᵢ = Σⱼ rᵢⱼ/rᵢⱼ³ · r₀ᵢ² u_c β Δt (Eq. 10); a zero weight moves nothing.
+        let mut shift = f.push * (f.weight * u_scale * scale);
+        if surface {
+            let n = normals[i];
+            let n_squared = n.length_squared();
+            if n_squared == 0.0 {
                 return;
             }
-            // δrᵢ = Σⱼ rᵢⱼ/rᵢⱼ³ · r₀ᵢ² u_c β Δt (Eq. 10); a zero weight moves nothing.
-            let mut shift = f.push * (f.weight * u_scale * scale);
-            if surface {
-                let n = normals[i];
-                let n_squared = n.length_squared();
-                if n_squared == 0.0 {
-                    return;
-                }
-                shift -= n * (shift.dot(n) / n_squared);
-            }
-            let length = shift.length();
-            let shift = if cap > 0.0 && length > cap {
-                shift * (cap / length)
-            } else {
-                shift
-            };
-            let to = *p + wide2(shift);
-            // The walls' reflection has run; the interior has the ghosts' push, the layer's
-            // tangent may point into a wall.
-            if surface && !tank.contains(to) {
-                return;
-            }
-            *p = to;
-            *moved += shift;
-        });
+            shift -= n * (shift.dot(n) / n_squared);
+        }
+        let length = shift.length();
+        let shift = if cap > 0.0 && length > cap {
+            shift * (cap / length)
+        } else {
+            shift
+        };
+        let to = *p + wide2(shift);
+        // The walls' reflection has run; the interior has the ghosts' push, the layer's
+        // tangent may point into a wall.
+        if surface && !tank.contains(to) {
+            return;
+        }
+        *p = to;
+        *moved += shift;
+    };
+    let slots = pos.par_iter_mut().zip(shifts.by_slot.par_iter_mut());
+    match (params.lanes_pass, lanes) {
+        (Some(pass), Some((lanes, clusters))) => {
+            assert_eq!(
+                lanes.passes(),
+                pass,
+                "a pass in lanes ran between APD's sums and its shift, whose sums it replaced"
+            );
+            for_each_slot(&clusters, lanes.last_sums::<7>(), slots, |i, s, slot| {
+                shift_one(i, &ShiftFactors::of(&ApdSum::of_lanes(s), local), slot)
+            });
+        }
+        _ => slots
+            .zip(params.factors.par_iter())
+            .enumerate()
+            .with_min_len(512)
+            .for_each(|(i, (slot, f))| shift_one(i, f, slot)),
+    }
 }
 
 /// The free-surface layer's normals for [`SurfaceShifting::Tangent`] when the sums are taken

@@ -246,6 +246,10 @@ pub struct PairLanes {
     ghosts: Vec<Packed>,
     /// The running pass's sums, `N` rows per fluid cluster.
     sums: Vec<[f32; FOLDED]>,
+    /// Rows per cluster of the last pass's sums.
+    rows: usize,
+    /// Passes summed so far.
+    passes: u64,
     schedule: ColumnSchedule,
 }
 
@@ -263,6 +267,8 @@ impl PairLanes {
             fluid: Vec::new(),
             ghosts: Vec::new(),
             sums: Vec::new(),
+            rows: 0,
+            passes: 0,
             schedule: ColumnSchedule::new(0),
         }
     }
@@ -282,6 +288,7 @@ impl PairLanes {
         pack(&clusters.ghosts, ghosts, L::READS, &mut self.ghosts);
         self.sums.clear();
         self.sums.resize(clusters.fluid.len() * N, [0.0; FOLDED]);
+        (self.rows, self.passes) = (N, self.passes + 1);
         let (out, _) = self.sums.as_chunks_mut::<N>();
         let support = crate::math::wide(clusters.support);
         let pass = Pass {
@@ -300,6 +307,22 @@ impl PairLanes {
         // of groups g and g + 1 only (`ClusterPairs::group_clusters`), and the schedule never
         // runs two tasks less than three groups apart at once.
         self.schedule.run(|g| pass.run(target, g, &sums));
+        self.sums.as_chunks::<N>().0
+    }
+
+    /// Passes summed so far: a system that reads a pass's sums later, with
+    /// [`Self::last_sums`], checks that no other pass ran in between.
+    pub fn passes(&self) -> u64 {
+        self.passes
+    }
+
+    /// The last pass's sums, as [`Self::sum`] returned them (it had `N` sums per cluster).
+    pub fn last_sums<const N: usize>(&self) -> &[ClusterSums<N>] {
+        assert_eq!(
+            self.rows, N,
+            "the last pass had {} sums per cluster",
+            self.rows
+        );
         self.sums.as_chunks::<N>().0
     }
 }
