@@ -1,12 +1,14 @@
-//! The neighbour lists under `scheme.pair_kernels: Lanes`: the grid keeps none where no pass
-//! walks listed pairs, and a user's system that walks them keeps them by inserting
-//! `KeepNeighbourLists`.
+//! What the lanes (`scheme.pair_kernels: Lanes`) keep less of: the grid keeps no neighbour
+//! lists where no pass walks listed pairs (a user's system that walks them keeps them by
+//! inserting `KeepNeighbourLists`), and APD keeps no shift factors (its shift reads them from
+//! the lanes' sums, so no other pass may run in between).
 
 mod common;
 
 use slosh_ecs::neighbours::{KeepNeighbourLists, NeighbourGrid};
 use slosh_ecs::particles::GhostParticles;
 use slosh_ecs::prelude::*;
+use slosh_ecs::systems::apd::{apd_shift, apd_sums};
 use slosh_ecs::systems::free_surface::{classify_free_surface, count_neighbours};
 use slosh_ecs::systems::wall_loads::WallLoads;
 
@@ -109,4 +111,20 @@ fn a_users_pair_loop_keeps_the_lists_and_sees_the_lanes_neighbours() {
         .count();
     assert!(counted.iter().all(|&n| n > 0));
     assert!(differ <= store.len() / 200, "{differ} counts differ");
+}
+
+#[test]
+#[should_panic(expected = "a pass in lanes ran between APD's sums and its shift")]
+fn a_lanes_pass_between_apds_sums_and_its_shift_is_refused() {
+    // With the lanes, APD's shift reads its factors from the lanes' sums its own pass left:
+    // another pass in between would replace them.
+    let mut sim = lanes_case1(&[]);
+    sim.add_systems(
+        Step,
+        count_neighbours
+            .after(apd_sums)
+            .before(apd_shift)
+            .in_set(StepSet::Shifting),
+    );
+    sim.run_steps(2).unwrap();
 }
