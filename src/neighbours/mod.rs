@@ -405,22 +405,13 @@ impl NeighbourGrid {
         let fluid = &fluid.trimmed();
         let (origin, cell_size) = (self.origin, self.cell_size);
         if !self.keeps_lists {
-            // Without lists, the whole cell block: the same neighbours in ascending slot
-            // order, as the lists give them.
-            for (starts, view) in [
-                (&self.fluid_start, fluid),
-                (&self.ghost_start, &ghosts.trimmed()),
-            ] {
-                for rows in block_rows(origin, cell_size, self.nx, self.nz, starts, p) {
-                    for (j, &q) in view.pos.iter().enumerate().take(rows.end).skip(rows.start) {
-                        let r_ij = narrow2(p - q);
-                        let r2 = r_ij.length_squared();
-                        if self.in_support(r2) {
-                            f(view, j, r_ij, r2.sqrt());
-                        }
-                    }
-                }
-            }
+            let ghosts = &ghosts.trimmed();
+            self.for_each_in_block(&self.fluid_start, fluid.pos, p, |j, r_ij, r| {
+                f(fluid, j, r_ij, r)
+            });
+            self.for_each_in_block(&self.ghost_start, ghosts.pos, p, |j, r_ij, r| {
+                f(ghosts, j, r_ij, r)
+            });
             return;
         }
         for rows in block_rows(origin, cell_size, self.nx, self.nz, &self.fluid_start, p) {
@@ -481,16 +472,7 @@ impl NeighbourGrid {
         mut f: impl FnMut(usize, Vec2, Real),
     ) {
         if !self.keeps_lists {
-            let (origin, cell_size) = (self.origin, self.cell_size);
-            for rows in block_rows(origin, cell_size, self.nx, self.nz, &self.ghost_start, p) {
-                for (j, &q) in ghost_pos.iter().enumerate().take(rows.end).skip(rows.start) {
-                    let r_ij = narrow2(p - q);
-                    let r2 = r_ij.length_squared();
-                    if self.in_support(r2) {
-                        f(j, r_ij, r2.sqrt());
-                    }
-                }
-            }
+            self.for_each_in_block(&self.ghost_start, ghost_pos, p, f);
             return;
         }
         let b = self.bounds[i];
@@ -529,6 +511,29 @@ impl NeighbourGrid {
     /// The entries of the cells `starts` indexes in the 3 × 3 block around `p`.
     fn slots_near<'a>(&self, starts: &'a [u32], p: Point) -> impl Iterator<Item = usize> + 'a {
         block_rows(self.origin, self.cell_size, self.nx, self.nz, starts, p).flatten()
+    }
+
+    /// Calls `f(j, rᵢⱼ, r)` for every entry j of the cells `starts` indexes (positions
+    /// `pos`) in the block around `p` within the support, in ascending order: the
+    /// neighbour walks without lists ([`NeighbourListsOptional`]), the same neighbours in
+    /// the same order as the lists give them.
+    #[inline(always)]
+    fn for_each_in_block(
+        &self,
+        starts: &[u32],
+        pos: &[Point],
+        p: Point,
+        mut f: impl FnMut(usize, Vec2, Real),
+    ) {
+        for rows in block_rows(self.origin, self.cell_size, self.nx, self.nz, starts, p) {
+            for (j, &q) in rows.clone().zip(&pos[rows]) {
+                let r_ij = narrow2(p - q);
+                let r2 = r_ij.length_squared();
+                if self.in_support(r2) {
+                    f(j, r_ij, r2.sqrt());
+                }
+            }
+        }
     }
 
     /// Visits every pair of fluid particles within the support once, as `pair(sᵢ, sⱼ, i, j,
