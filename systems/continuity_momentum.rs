@@ -12,8 +12,9 @@
 //!   where the scene has it.
 //!
 //! Each fluid pair is evaluated once for both particles (`NeighbourGrid::for_each_pair`);
-//! with `scheme.pair_kernels: Lanes` the same law runs in f32 lanes, each pair once too
-//! (`systems/pair_kernels.rs`).
+//! with `scheme.pair_kernels: Lanes` the same law (the paper's or the Riemann solver's;
+//! with the laminar term the reference loop) runs in f32 lanes, each pair once too
+//! (`continuity_momentum/lanes.rs`, `systems/pair_kernels.rs`).
 //! Neighbours are fluid particles and wall ghosts alike. Body forces are added afterwards, in
 //! `EvalSet::Forces`.
 
@@ -23,14 +24,14 @@ use super::laminar_viscosity::{
 use super::riemann_solver::{RiemannContinuity, RiemannSolver, SurfacePairs};
 use crate::fluid::Fluid;
 use crate::neighbours::ClusterPairs;
-use crate::neighbours::lanes::{
-    LANES, LaneFields, LaneKernel, LaneSums, PairLanes, PairLaw, Separations, by_slot,
-};
+use crate::neighbours::lanes::{PairLanes, by_slot};
 use crate::particles::{ParticleStore, Phase, Rates, SlotScratch};
 use crate::prelude::*;
 use crate::scene::{Findings, SceneBlock, Section};
 use crate::tank::BodyForceField;
 use rayon::prelude::*;
+
+mod lanes;
 
 /// The pair loop of the right-hand side.
 pub struct ContinuityMomentumPlugin {
@@ -356,12 +357,35 @@ pub fn continuity_momentum(
         ghosts,
         fluid,
     } = neighbourhood;
-    // `scheme.pair_kernels: Lanes`: the paper's pair law only (the scene check warns).
-    let lanes = lanes.filter(|_| laminar.is_none() && riemann.is_none());
+    // `scheme.pair_kernels: Lanes`: the paper's law or the Riemann solver's, without the
+    // laminar term (the scene check warns).
+    let lanes = lanes.filter(|_| laminar.is_none());
     if let Some((mut lanes, clusters)) = lanes {
         let (view, out) = store.split();
-        let law = RatesLaw::new(&fluid, &viscosity);
-        let lane_sums = lanes.sum(&clusters, &view, &ghosts.fields(), law);
+        let lane_sums = match riemann.as_deref() {
+            None => {
+                let law = lanes::RatesLaw::new(&fluid, &viscosity);
+                lanes.sum(&clusters, &view, &ghosts.fields(), law)
+            }
+            Some(solver) => {
+                let jumps = scratch.parts::<(lanes::JumpSide, lanes::JumpSide)>((
+                    clusters.fluid.len(),
+                    clusters.ghosts.len(),
+                ));
+                let body_force = tank.body_force_field(fluid.gravity);
+                lanes::JumpSide::pack_both(
+                    &clusters,
+                    solver,
+                    &body_force,
+                    &view,
+                    out.phase,
+                    &ghosts,
+                    (&mut *jumps.0, &mut *jumps.1),
+                );
+                let law = lanes::RiemannLaw::new(&fluid, &viscosity, solver, (jumps.0, jumps.1));
+                lanes.sum(&clusters, &view, &ghosts.fields(), law)
+            }
+        };
         by_slot(
             &clusters,
             lane_sums,
@@ -416,67 +440,6 @@ pub fn continuity_momentum(
         }
     }
     times_density(rates, view.rho);
-}
-
-/// The pair term of [`PairTerm::of`] without the Riemann solver, in f32 lanes
-/// (`scheme.pair_kernels: Lanes`, `src/neighbours/lanes.rs`).
-#[derive(Clone, Copy)]
-struct RatesLaw {
-    kernel: LaneKernel,
-    /// −αh (Π's numerator factor).
-    alpha_h: f32,
-    theta_h2: f32,
-}
-
-impl RatesLaw {
-    fn new(fluid: &Fluid, viscosity: &Viscosity) -> Self {
-        let kernel = fluid.kernel;
-        let h = wide(kernel.h());
-        Self {
-            kernel: LaneKernel::of(&kernel),
-            alpha_h: (-wide(viscosity.alpha) * h) as f32,
-            theta_h2: (wide(viscosity.theta) * h * h) as f32,
-        }
-    }
-}
-
-impl PairLaw<3> for RatesLaw {
-    /// Duᵢ/Dt (x, z) and Σⱼ (mⱼ/ρⱼ) uᵢⱼ·∇ᵢWᵢⱼ: −mⱼ (pᵢ/ρᵢ² + pⱼ/ρⱼ² + Πᵢⱼ) ∇ᵢWᵢⱼ and
-    /// (mⱼ/ρⱼ) uᵢⱼ·∇ᵢWᵢⱼ per lane; for j the same with mᵢ, ∇ⱼWⱼᵢ = −∇ᵢWᵢⱼ and uⱼᵢ = −uᵢⱼ.
-    #[inline(always)]
-    fn add<const MUTUAL: bool>(
-        &self,
-        i: &LaneFields,
-        j: &LaneFields,
-        s: &Separations,
-        own: &mut LaneSums<3>,
-        theirs: &mut LaneSums<3>,
-    ) {
-        for l in 0..LANES {
-            let (dx, dz, r2, r, inside) = (s.dx[l], s.dz[l], s.r2[l], s.r[l], s.inside[l]);
-            // ∇ᵢWᵢⱼ = rᵢⱼ W′(r)/r.
-            let gradient = if inside {
-                self.kernel.derivative(r) / r
-            } else {
-                0.0
-            };
-            let (du, dw) = (i.u[l] - j.u[l], i.w[l] - j.w[l]);
-            let dot = du * dx + dw * dz;
-            // Πᵢⱼ = −α h min(uᵢⱼ·rᵢⱼ, 0) (cᵢ + cⱼ) / ((r² + θh²)(ρᵢ + ρⱼ)), Eqs. 8–9.
-            let pi = self.alpha_h * dot.min(0.0) * (i.c[l] + j.c[l])
-                / ((r2 + self.theta_h2) * (i.rho[l] + j.rho[l]));
-            let momentum = gradient * (i.pressure_term[l] + j.pressure_term[l] + pi);
-            let (fx, fz, continuity) = (dx * momentum, dz * momentum, gradient * dot);
-            own[0][l] -= fx * j.mass[l];
-            own[1][l] -= fz * j.mass[l];
-            own[2][l] += j.volume[l] * continuity;
-            if MUTUAL {
-                theirs[0][l] += fx * i.mass[l];
-                theirs[1][l] += fz * i.mass[l];
-                theirs[2][l] += i.volume[l] * continuity;
-            }
-        }
-    }
 }
 
 /// Dρᵢ/Dt = ρᵢ × the continuity sum (Eq. 7's factor ρᵢ, taken out of the pair sum).
@@ -858,6 +821,61 @@ mod tests {
                 .zip(&everywhere)
                 .any(|(a, b)| (a.1 - b.1).abs() > 1e-3)
         );
+    }
+
+    /// The Riemann solver's rates in lanes: Zhang et al.'s sums to f32's precision, for every
+    /// continuity form and surface rule.
+    #[test]
+    fn the_riemann_rates_in_lanes_equal_zhang_et_al_to_f32_precision() {
+        let solver = |options: &str| format!("scheme.riemann_solver=Some((limiter: 3.0{options}))");
+        let (s, fluid, viscosity) = rates(true, &[]);
+        let gravity = Jump::Dynamic(Vec2::new(0.0, -fluid.gravity));
+        for (options, jump, plain_at_surface) in [
+            (
+                ", continuity: Interface, surface_pairs: Dissipate",
+                Jump::Full,
+                false,
+            ),
+            ("", gravity, true),
+            (", surface_pairs: Dissipate", gravity, false),
+            (", continuity: Plain", Jump::None, false),
+        ] {
+            let (s, ..) = rates(true, &[&solver(options), "scheme.pair_kernels=Lanes"]);
+            assert!(!s.ghosts.pos.is_empty());
+            let exact = brute_force_riemann(&s, &fluid, &viscosity, 3.0, jump, plain_at_surface);
+            assert_rates_within(&s, &exact, 2e-6);
+            let off = std::panic::catch_unwind(|| assert_rates_within(&s, &exact, 1e-9));
+            assert!(off.is_err(), "{options}: the lanes agree to 1e-9");
+        }
+        assert!(!s.store.pos.is_empty());
+    }
+
+    /// In a turning tank the dynamic jump's body force varies across the pair (Euler and
+    /// centrifugal terms): the lanes take it at the two ends, the reference at the midpoint,
+    /// the same for a force affine in the position.
+    #[test]
+    fn the_riemann_rates_in_lanes_take_a_turning_tanks_body_force_as_the_reference() {
+        let roll = "motion=Some(Rigid(pivot: (0.0, 0.0), roll: Some(Harmonic(amplitude: 0.4, \
+                    frequency: 6.0, phase: 1.0))))";
+        let solver = "scheme.riemann_solver=Some((limiter: 3.0, surface_pairs: Dissipate))";
+        let (reference, ..) = rates(true, &[roll, solver]);
+        let (lanes, ..) = rates(true, &[roll, solver, "scheme.pair_kernels=Lanes"]);
+        let exact: Vec<(Vec2, Real)> = reference
+            .store
+            .rates
+            .iter()
+            .map(|r| (r.acc, r.drho))
+            .collect();
+        assert_rates_within(&lanes, &exact, 2e-6);
+        // The turning matters: the rates differ from the tank at rest's by far more.
+        let (still, ..) = rates(true, &[solver]);
+        let moved = still
+            .store
+            .rates
+            .iter()
+            .zip(&exact)
+            .fold(0.0, |m: Real, (a, e)| m.max((a.drho - e.1).abs()));
+        assert!(moved > 1e-2, "{moved}");
     }
 
     /// The laminar term adds the same to the Riemann solver's rates as to the paper's.

@@ -13,16 +13,16 @@
 //! on any thread count and any vector width. The measured agreement with the reference is
 //! in docs/performance.md.
 //!
-//! Only the paper's pair law is in lanes: with the Riemann solver or the laminar term the
-//! rates keep the reference loop (the scene check warns). APD's sums, the free-surface count
-//! and the Shepard filter run in lanes in either case; the count can then differ from the
+//! The rates' lanes have the paper's pair law and the Riemann solver's
+//! (`continuity_momentum/lanes.rs`); with the laminar term the rates keep the reference loop
+//! (the scene check warns). APD's sums, the free-surface count and the Shepard filter run in
+//! lanes in either case; the count can then differ from the
 //! f64 test by one for a pair on the support's edge. VXSPH (the free-surface layer only),
 //! the density diffusion, the layer's normals and the wall loads stay scalar f64 (so the
 //! loads balance the rates' wall forces to f32's precision, not to round-off).
 
 use super::laminar_viscosity::LaminarViscositySpec;
 use super::neighbour_grid::build_neighbour_lists;
-use super::riemann_solver::RiemannSolverSpec;
 use crate::neighbours::lanes::{LaneTarget, PairLanes};
 use crate::neighbours::{ClusterPairs, NeighbourListsOptional};
 use crate::particles::{GhostParticles, SlotScratch};
@@ -49,23 +49,14 @@ impl SceneBlock for PairKernels {
         if *self != PairKernels::Lanes {
             return;
         }
-        for (present, block) in [
-            (scene.get::<RiemannSolverSpec>().is_some(), "riemann_solver"),
-            (
-                scene.get::<LaminarViscositySpec>().is_some(),
-                "laminar_viscosity",
-            ),
-        ] {
-            if present {
-                findings.warn(
-                    Self::path(""),
-                    format!(
-                        "the rates' lanes have the paper's pair law only: with scheme.{block} \
-                         the rates keep the reference loop (APD's sums, the free-surface count and the \
-                         Shepard filter still run in lanes)"
-                    ),
-                );
-            }
+        if scene.get::<LaminarViscositySpec>().is_some() {
+            findings.warn(
+                Self::path(""),
+                "the rates' lanes have no laminar term: with scheme.laminar_viscosity the rates \
+                 keep the reference loop (APD's sums, the free-surface count and the Shepard \
+                 filter still run in lanes)"
+                    .to_string(),
+            );
         }
     }
 
@@ -76,8 +67,8 @@ impl SceneBlock for PairKernels {
 
 /// Builds the cluster pairs with the neighbour grid; the pair passes that have lanes find
 /// them and [`PairLanes`] and sum in lanes. The grid may then drop its neighbour lists
-/// ([`NeighbourListsOptional`]); the plugins whose pair loops have no lanes (the Riemann
-/// solver's and the laminar term's rates, the density diffusion) keep them.
+/// ([`NeighbourListsOptional`]); the plugins whose pair loops have no lanes (the laminar
+/// term's rates, the density diffusion) keep them.
 pub struct PairLanesPlugin;
 
 impl Plugin for PairLanesPlugin {
@@ -142,21 +133,30 @@ mod tests {
     #[test]
     fn lanes_with_a_pair_law_they_do_not_have_warn_naming_the_field() {
         let text = include_str!("../scenes/hydrostatic.ron");
-        let scheme = crate::scene::shipped_scheme("low_dissipation.ron");
-        let lanes = ["scheme.pair_kernels=Lanes".to_string()];
-        let loaded = crate::scene::load_str_with_scheme(text, "x.ron", Some(&scheme), &lanes)
-            .unwrap_or_else(|e| panic!("{e}"));
+        let ours = |w: &&crate::scene::Finding| w.field == "scheme.pair_kernels";
+        let laminar = [
+            "scheme.pair_kernels=Lanes".to_string(),
+            "scheme.laminar_viscosity=Some((nu: 1.0e-6))".to_string(),
+        ];
+        let loaded =
+            crate::scene::load_str(text, "x.ron", &laminar).unwrap_or_else(|e| panic!("{e}"));
         let warned = loaded
             .warnings
             .iter()
-            .any(|w| w.field == "scheme.pair_kernels" && w.message.contains("riemann_solver"));
+            .any(|w| ours(&w) && w.message.contains("laminar_viscosity"));
         assert!(warned, "{:?}", loaded.warnings);
+        // The Riemann solver's rates have lanes: the low-dissipation scheme runs in them.
+        let scheme = crate::scene::shipped_scheme("low_dissipation.ron");
+        let lanes = ["scheme.pair_kernels=Lanes".to_string()];
+        let low = crate::scene::load_str_with_scheme(text, "x.ron", Some(&scheme), &lanes)
+            .unwrap_or_else(|e| panic!("{e}"));
         let plain = crate::scene::load_str(text, "x.ron", &lanes).unwrap();
-        let ours = |w: &&crate::scene::Finding| w.field == "scheme.pair_kernels";
-        assert!(
-            !plain.warnings.iter().any(|w| ours(&w)),
-            "{:?}",
-            plain.warnings
-        );
+        for loaded in [low, plain] {
+            assert!(
+                !loaded.warnings.iter().any(|w| ours(&w)),
+                "{:?}",
+                loaded.warnings
+            );
+        }
     }
 }

@@ -19,8 +19,8 @@
 //!
 //! With P* = ½(pᵢ + pⱼ) and U* = ½(U_L + U_R) the two are the symmetric forms
 //! −Σⱼ mⱼ (pᵢ + pⱼ)/(ρᵢρⱼ) ∇ᵢWᵢⱼ and Eq. 7. `scheme.riemann_solver: Some((limiter: 3.0))`
-//! switches it on; the rates' pair loop (`systems/continuity_momentum.rs`) sums it, and the
-//! wall loads read the same P*. Monaghan's Π stays the scene's `viscosity` (the
+//! switches it on; the rates' pair loop (`systems/continuity_momentum.rs`, in f32 lanes
+//! with `scheme.pair_kernels: Lanes`) sums it, and the wall loads read the same P*. Monaghan's Π stays the scene's `viscosity` (the
 //! low-dissipation scheme turns it off).
 
 use crate::prelude::*;
@@ -132,8 +132,8 @@ pub struct RiemannSolver {
 
 impl Plugin for RiemannSolverPlugin {
     fn build(&self, sim: &mut Simulation) {
-        // The rates with P* and u* walk the listed pairs (no lanes for them).
-        sim.insert_resource(crate::neighbours::KeepNeighbourLists);
+        // The rates sum P* and u* in lanes too (`scheme.pair_kernels: Lanes`), so the
+        // neighbour lists are kept only as the paper's rates keep them.
         sim.insert_resource(self.0);
     }
 }

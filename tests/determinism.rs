@@ -42,3 +42,19 @@ fn identical_state_for_one_and_two_threads_with_the_pair_kernels_in_lanes() {
     assert_eq!(one, state_hash_of(2, &lanes), "one and two threads differ");
     assert_ne!(one, state_hash(1), "the lanes are not in use");
 }
+
+#[test]
+fn identical_state_for_one_and_two_threads_with_the_riemann_solver_in_lanes() {
+    let lanes = [
+        "scheme.pair_kernels=Lanes",
+        "scheme.riemann_solver=Some((limiter: 3.0))",
+        "scheme.viscosity=Some((alpha: 0.01, theta: 0.05))",
+    ];
+    let one = state_hash_of(1, &lanes);
+    assert_eq!(one, state_hash_of(2, &lanes), "one and two threads differ");
+    assert_ne!(
+        one,
+        state_hash_of(1, &lanes[1..]),
+        "the lanes are not in use"
+    );
+}

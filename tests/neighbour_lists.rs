@@ -36,6 +36,10 @@ fn count_pairs(
     counted.0 = sums;
 }
 
+/// The low-dissipation scheme's Riemann solver.
+const RIEMANN: &str =
+    "scheme.riemann_solver=Some((limiter: 3.0, continuity: Dynamic, surface_pairs: NoJump))";
+
 fn lanes_case1(overrides: &[&str]) -> Simulation {
     let mut all = vec!["scheme.pair_kernels=Lanes"];
     all.extend_from_slice(overrides);
@@ -47,12 +51,14 @@ fn the_lanes_keep_no_lists_unless_a_pass_walks_them() {
     let mut lanes = lanes_case1(&[]);
     lanes.run_steps(3).unwrap();
     assert!(!lanes.world.resource::<NeighbourGrid>().keeps_lists());
-    // The Riemann solver's rates keep the reference loop, over the lists.
-    let mut riemann = lanes_case1(&[
-        "scheme.riemann_solver=Some((limiter: 3.0, continuity: Dynamic, surface_pairs: NoJump))",
-    ]);
+    // The Riemann solver's rates have lanes too; the laminar term's keep the reference
+    // loop, over the lists.
+    let mut riemann = lanes_case1(&[RIEMANN]);
     riemann.run_steps(3).unwrap();
-    assert!(riemann.world.resource::<NeighbourGrid>().keeps_lists());
+    assert!(!riemann.world.resource::<NeighbourGrid>().keeps_lists());
+    let mut laminar = lanes_case1(&["scheme.laminar_viscosity=Some((nu: 1.0e-6))"]);
+    laminar.run_steps(3).unwrap();
+    assert!(laminar.world.resource::<NeighbourGrid>().keeps_lists());
     let mut reference = Simulation::from_scene(&common::coarse_case1(&[]));
     reference.run_steps(3).unwrap();
     assert!(reference.world.resource::<NeighbourGrid>().keeps_lists());
@@ -65,6 +71,7 @@ fn a_run_without_lists_is_the_run_with_them_to_the_last_bit() {
     for overrides in [
         vec!["loads=true"],
         vec!["scheme.shifting=Some((velocity: Local, beta: 0.02, surface: Tangent))"],
+        vec!["loads=true", RIEMANN],
     ] {
         let mut without = lanes_case1(&overrides);
         let mut with = lanes_case1(&overrides);
@@ -77,7 +84,7 @@ fn a_run_without_lists_is_the_run_with_them_to_the_last_bit() {
         // The loads are read, not integrated: compared apart.
         let loads = |sim: &Simulation| sim.world.get_resource::<WallLoads>().copied();
         assert_eq!(loads(&without), loads(&with), "{overrides:?}");
-        if overrides == ["loads=true"] {
+        if overrides[0] == "loads=true" {
             assert!(
                 loads(&with).is_some_and(|l| l.force.y != 0.0),
                 "no loads measured"

@@ -78,9 +78,15 @@ fn steady_steps_do_not_allocate() {
 
 #[test]
 fn steady_steps_in_lanes_do_not_allocate() {
-    let lanes = ["scheme.pair_kernels=Lanes"];
-    let during = allocations_with(&lanes, |_| {}, |sim| sim.run_steps(200).unwrap());
-    assert_eq!(during, 0, "{during} allocations in 200 steady steps");
+    let paper = ["scheme.pair_kernels=Lanes"];
+    let riemann = [paper[0], "scheme.riemann_solver=Some((limiter: 3.0))"];
+    for lanes in [&paper[..], &riemann[..]] {
+        let during = allocations_with(lanes, |_| {}, |sim| sim.run_steps(200).unwrap());
+        assert_eq!(
+            during, 0,
+            "{lanes:?}: {during} allocations in 200 steady steps"
+        );
+    }
 }
 
 /// Widens the skin to three times its width (the calm flow narrows it back at the next

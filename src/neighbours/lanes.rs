@@ -144,6 +144,30 @@ impl LaneFields {
     }
 }
 
+/// One field of the own cluster's four members spread over the lanes as [`LaneFields`]
+/// spreads them (lane 4m + n: member m), for a law's fields of its own
+/// ([`PairLaw::add_clusters`]).
+#[inline(always)]
+pub fn spread_members(v: &[f32; CLUSTER]) -> [f32; LANES] {
+    std::array::from_fn(|l| v[l / CLUSTER])
+}
+
+/// One field of a partner's four members spread over the lanes (lane 4m + n: member n).
+#[inline(always)]
+pub fn spread_partners(v: &[f32; CLUSTER]) -> [f32; LANES] {
+    std::array::from_fn(|l| v[l % CLUSTER])
+}
+
+/// The cluster whose members fill a kernel call's partner lanes, for a law with fields of
+/// its own beside [`LaneFields`] ([`PairLaw::add_clusters`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Partner {
+    /// Fluid cluster `b` of [`ClusterPairs::fluid`] (the own cluster itself included).
+    Fluid(usize),
+    /// Ghost cluster `b` of [`ClusterPairs::ghosts`].
+    Ghost(usize),
+}
+
 /// The lanes' separations rᵢ − rⱼ and distances. Where a pair is outside the support or at
 /// r = 0 (a particle against itself, padding) `inside` is false and r² stands in as the
 /// support², so that every lane's arithmetic stays finite; a law zeroes those lanes' terms.
@@ -223,6 +247,25 @@ pub trait PairLaw<const N: usize>: Copy + Send + Sync {
         own: &mut LaneSums<N>,
         theirs: &mut LaneSums<N>,
     );
+
+    /// [`PairLaw::add`] for the own fluid cluster `a` against `partner`: what the driver
+    /// calls. A law with per-cluster fields of its own (packed by its pass in the clusters'
+    /// order, [`ClusterPairs::fluid`] and [`ClusterPairs::ghosts`]) reads them here by the
+    /// two clusters' indices; the others need not write it.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn add_clusters<const MUTUAL: bool>(
+        &self,
+        _a: usize,
+        _partner: Partner,
+        i: &LaneFields,
+        j: &LaneFields,
+        s: &Separations,
+        own: &mut LaneSums<N>,
+        theirs: &mut LaneSums<N>,
+    ) {
+        self.add::<MUTUAL>(i, j, s, own, theirs);
+    }
 }
 
 /// `N` sums in each of the 16 lanes.
@@ -568,13 +611,14 @@ impl<L> Pass<'_, L> {
             // one side of a pair.
             let itself = LaneFields::partners(&self.fluid[a]);
             let s = self.separations(&i, &itself, Default::default());
-            self.law.add::<false>(&i, &itself, &s, &mut own, &mut none);
+            let law = &self.law;
+            law.add_clusters::<false>(a, Partner::Fluid(a), &i, &itself, &s, &mut own, &mut none);
             for &b in fluid_partners {
                 let b = b as usize;
                 let j = LaneFields::partners(&self.fluid[b]);
                 let s = self.separations(&i, &j, anchor - self.clusters.fluid.anchor[b]);
                 let mut theirs = [[0.0_f32; LANES]; N];
-                self.law.add::<true>(&i, &j, &s, &mut own, &mut theirs);
+                law.add_clusters::<true>(a, Partner::Fluid(b), &i, &j, &s, &mut own, &mut theirs);
                 // SAFETY: b is in this task's group or the next (see `PairLanes::sum`), and
                 // no other reference to its entry is alive.
                 let entry = unsafe { sums.get(b) };
@@ -584,7 +628,7 @@ impl<L> Pass<'_, L> {
                 let b = b as usize;
                 let j = LaneFields::partners(&self.ghosts[b]);
                 let s = self.separations(&i, &j, anchor - self.clusters.ghosts.anchor[b]);
-                self.law.add::<false>(&i, &j, &s, &mut own, &mut none);
+                law.add_clusters::<false>(a, Partner::Ghost(b), &i, &j, &s, &mut own, &mut none);
             }
             // SAFETY: a is in this task's group.
             let cluster = unsafe { sums.get(a) };
