@@ -35,7 +35,8 @@
 
 use crate::clock::SimClock;
 use crate::neighbours::lanes::{
-    LANES, LaneFields, LaneKernel, LaneSums, PairLanes, PairLaw, Reads, Separations, for_each_slot,
+    ClusterPair, LANES, LaneFields, LaneKernel, LaneSums, PairLanes, PairLaw, Reads, Separations,
+    for_each_slot,
 };
 use crate::neighbours::{ClusterPairs, NeighbourGrid};
 use crate::particles::{ParticleShifts, ParticleStore, Phase, SlotScratch};
@@ -315,6 +316,7 @@ impl PairLaw<7> for ApdLaw {
     #[inline(always)]
     fn add<const MUTUAL: bool>(
         &self,
+        _: ClusterPair,
         i: &LaneFields,
         j: &LaneFields,
         s: &Separations,

@@ -350,7 +350,7 @@ pub fn continuity_momentum(
     riemann: Option<Res<RiemannSolver>>,
     tank: Res<TankKinematics>,
     mut scratch: ResMut<SlotScratch>,
-    lanes: Option<(ResMut<PairLanes>, Res<ClusterPairs>)>,
+    pair_lanes: Option<(ResMut<PairLanes>, Res<ClusterPairs>)>,
 ) {
     let Neighbourhood {
         grid,
@@ -359,13 +359,13 @@ pub fn continuity_momentum(
     } = neighbourhood;
     // `scheme.pair_kernels: Lanes`: the paper's law or the Riemann solver's, without the
     // laminar term (the scene check warns).
-    let lanes = lanes.filter(|_| laminar.is_none());
-    if let Some((mut lanes, clusters)) = lanes {
+    let pair_lanes = pair_lanes.filter(|_| laminar.is_none());
+    if let Some((mut pair_lanes, clusters)) = pair_lanes {
         let (view, out) = store.split();
         let lane_sums = match riemann.as_deref() {
             None => {
                 let law = lanes::RatesLaw::new(&fluid, &viscosity);
-                lanes.sum(&clusters, &view, &ghosts.fields(), law)
+                pair_lanes.sum(&clusters, &view, &ghosts.fields(), law)
             }
             Some(solver) => {
                 let jumps = scratch.parts::<(lanes::JumpSide, lanes::JumpSide)>((
@@ -383,7 +383,7 @@ pub fn continuity_momentum(
                     (&mut *jumps.0, &mut *jumps.1),
                 );
                 let law = lanes::RiemannLaw::new(&fluid, &viscosity, solver, (jumps.0, jumps.1));
-                lanes.sum(&clusters, &view, &ghosts.fields(), law)
+                pair_lanes.sum(&clusters, &view, &ghosts.fields(), law)
             }
         };
         by_slot(
@@ -828,7 +828,7 @@ mod tests {
     #[test]
     fn the_riemann_rates_in_lanes_equal_zhang_et_al_to_f32_precision() {
         let solver = |options: &str| format!("scheme.riemann_solver=Some((limiter: 3.0{options}))");
-        let (s, fluid, viscosity) = rates(true, &[]);
+        let (_, fluid, viscosity) = rates(true, &[]);
         let gravity = Jump::Dynamic(Vec2::new(0.0, -fluid.gravity));
         for (options, jump, plain_at_surface) in [
             (
@@ -847,7 +847,6 @@ mod tests {
             let off = std::panic::catch_unwind(|| assert_rates_within(&s, &exact, 1e-9));
             assert!(off.is_err(), "{options}: the lanes agree to 1e-9");
         }
-        assert!(!s.store.pos.is_empty());
     }
 
     /// In a turning tank the dynamic jump's body force varies across the pair (Euler and

@@ -14,7 +14,8 @@
 use crate::clock::SimClock;
 use crate::fluid::Fluid;
 use crate::neighbours::lanes::{
-    LANES, LaneFields, LaneKernel, LaneSums, PairLanes, PairLaw, Reads, Separations, by_slot,
+    ClusterPair, LANES, LaneFields, LaneKernel, LaneSums, PairLanes, PairLaw, Reads, Separations,
+    by_slot,
 };
 use crate::neighbours::{ClusterPairs, NeighbourGrid};
 use crate::particles::{GhostParticles, ParticleStore, SlotScratch};
@@ -144,6 +145,7 @@ impl PairLaw<2> for ShepardLaw {
     #[inline(always)]
     fn add<const MUTUAL: bool>(
         &self,
+        _: ClusterPair,
         i: &LaneFields,
         j: &LaneFields,
         s: &Separations,

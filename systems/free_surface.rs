@@ -19,7 +19,7 @@
 
 use crate::fluid::Fluid;
 use crate::neighbours::lanes::{
-    LANES, LaneFields, LaneSums, PairLanes, PairLaw, Reads, Separations, by_slot,
+    ClusterPair, LANES, LaneFields, LaneSums, PairLanes, PairLaw, Reads, Separations, by_slot,
 };
 use crate::neighbours::{ClusterPairs, NeighbourGrid};
 use crate::particles::{GhostParticles, ParticleStore, Phase};
@@ -177,6 +177,7 @@ impl PairLaw<1> for CountLaw {
     #[inline(always)]
     fn add<const MUTUAL: bool>(
         &self,
+        _: ClusterPair,
         _: &LaneFields,
         _: &LaneFields,
         s: &Separations,

@@ -16,8 +16,8 @@
 //! The rates' lanes have the paper's pair law and the Riemann solver's
 //! (`continuity_momentum/lanes.rs`); with the laminar term the rates keep the reference loop
 //! (the scene check warns). APD's sums, the free-surface count and the Shepard filter run in
-//! lanes in either case; the count can then differ from the
-//! f64 test by one for a pair on the support's edge. VXSPH (the free-surface layer only),
+//! lanes with any pair law of the rates; the count can then differ from the f64 test by one
+//! for a pair on the support's edge. VXSPH (the free-surface layer only),
 //! the density diffusion, the layer's normals and the wall loads stay scalar f64 (so the
 //! loads balance the rates' wall forces to f32's precision, not to round-off).
 
@@ -110,9 +110,11 @@ mod tests {
     use crate::systems::test_cloud;
 
     /// The state after `steps` steps of the coarse perturbed cloud with the lanes compiled
-    /// for `target`.
-    fn state_after(target: LaneTarget, steps: u64) -> u64 {
-        let scene = test_cloud::scene(&["scheme.pair_kernels=Lanes"]);
+    /// for `target`, the scheme `overrides` on top.
+    fn state_after(target: LaneTarget, steps: u64, overrides: &[&str]) -> u64 {
+        let mut all = vec!["scheme.pair_kernels=Lanes"];
+        all.extend_from_slice(overrides);
+        let scene = test_cloud::scene(&all);
         let mut sim = Simulation::from_scene(&scene);
         sim.insert_resource(PairLanes::new(target));
         test_cloud::perturb(&mut sim, 0.2, 0.3, 0.5);
@@ -124,9 +126,14 @@ mod tests {
     fn every_instruction_set_gives_the_same_bits() {
         let targets = LaneTarget::available();
         assert!(targets.contains(&LaneTarget::Portable));
-        let portable = state_after(LaneTarget::Portable, 30);
-        for target in targets {
-            assert_eq!(state_after(target, 30), portable, "{target:?}");
+        // The paper's laws, and the Riemann solver's rates (min, max and a floor of their own).
+        let riemann = "scheme.riemann_solver=Some((limiter: 3.0))";
+        for overrides in [&[][..], &[riemann][..]] {
+            let portable = state_after(LaneTarget::Portable, 30, overrides);
+            for &target in &targets {
+                let state = state_after(target, 30, overrides);
+                assert_eq!(state, portable, "{target:?} {overrides:?}");
+            }
         }
     }
 

@@ -54,6 +54,11 @@ pub struct ClusterSet {
 }
 
 impl ClusterSet {
+    /// Cluster `a`'s member slots ([`NO_SLOT`] for padding).
+    pub fn members(&self, a: usize) -> &[u32] {
+        &self.slots[a * CLUSTER..(a + 1) * CLUSTER]
+    }
+
     /// Number of clusters.
     pub fn len(&self) -> usize {
         self.anchor.len()

@@ -146,7 +146,7 @@ impl LaneFields {
 
 /// One field of the own cluster's four members spread over the lanes as [`LaneFields`]
 /// spreads them (lane 4m + n: member m), for a law's fields of its own
-/// ([`PairLaw::add_clusters`]).
+/// ([`ClusterPair`]).
 #[inline(always)]
 pub fn spread_members(v: &[f32; CLUSTER]) -> [f32; LANES] {
     std::array::from_fn(|l| v[l / CLUSTER])
@@ -158,8 +158,17 @@ pub fn spread_partners(v: &[f32; CLUSTER]) -> [f32; LANES] {
     std::array::from_fn(|l| v[l % CLUSTER])
 }
 
-/// The cluster whose members fill a kernel call's partner lanes, for a law with fields of
-/// its own beside [`LaneFields`] ([`PairLaw::add_clusters`]).
+/// The two clusters of a kernel call ([`PairLaw::add`]), for a law with fields of its own
+/// beside [`LaneFields`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ClusterPair {
+    /// The own fluid cluster, an index of [`ClusterPairs::fluid`].
+    pub own: usize,
+    /// The cluster whose members fill the partner lanes.
+    pub partner: Partner,
+}
+
+/// The partner cluster of a kernel call.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Partner {
     /// Fluid cluster `b` of [`ClusterPairs::fluid`] (the own cluster itself included).
@@ -238,34 +247,19 @@ pub trait PairLaw<const N: usize>: Copy + Send + Sync {
     /// Adds what the pairs of the lanes contribute: to `own` the own cluster's members'
     /// terms (`i`), and, when `MUTUAL`, to `theirs` the partner's (`j`; then `s` are the
     /// separations rᵢ − rⱼ as for `own`). A lane not `inside` must add zero; written without
-    /// branches (`MUTUAL` is a constant), the loop vectorises.
+    /// branches (`MUTUAL` is a constant), the loop vectorises. `pair` names the two clusters,
+    /// for a law with per-cluster fields of its own (packed by its pass in the clusters'
+    /// order, [`ClusterPairs::fluid`] and [`ClusterPairs::ghosts`]); the others ignore it.
+    #[allow(clippy::too_many_arguments)]
     fn add<const MUTUAL: bool>(
         &self,
+        pair: ClusterPair,
         i: &LaneFields,
         j: &LaneFields,
         s: &Separations,
         own: &mut LaneSums<N>,
         theirs: &mut LaneSums<N>,
     );
-
-    /// [`PairLaw::add`] for the own fluid cluster `a` against `partner`: what the driver
-    /// calls. A law with per-cluster fields of its own (packed by its pass in the clusters'
-    /// order, [`ClusterPairs::fluid`] and [`ClusterPairs::ghosts`]) reads them here by the
-    /// two clusters' indices; the others need not write it.
-    #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
-    fn add_clusters<const MUTUAL: bool>(
-        &self,
-        _a: usize,
-        _partner: Partner,
-        i: &LaneFields,
-        j: &LaneFields,
-        s: &Separations,
-        own: &mut LaneSums<N>,
-        theirs: &mut LaneSums<N>,
-    ) {
-        self.add::<MUTUAL>(i, j, s, own, theirs);
-    }
 }
 
 /// `N` sums in each of the 16 lanes.
@@ -383,7 +377,7 @@ fn pack(set: &ClusterSet, view: &FieldView<'_>, reads: Reads, out: &mut Vec<Pack
         .with_min_len(64)
         .for_each(|(a, p)| {
             let anchor = set.anchor[a];
-            for (m, &slot) in set.slots[a * CLUSTER..(a + 1) * CLUSTER].iter().enumerate() {
+            for (m, &slot) in set.members(a).iter().enumerate() {
                 if slot == NO_SLOT {
                     (p.x[m], p.z[m]) = (PAD_OFFSET, PAD_OFFSET);
                     (p.u[m], p.w[m], p.c[m], p.rho[m]) = (0.0, 0.0, 0.0, 1.0);
@@ -611,14 +605,22 @@ impl<L> Pass<'_, L> {
             // one side of a pair.
             let itself = LaneFields::partners(&self.fluid[a]);
             let s = self.separations(&i, &itself, Default::default());
+            let pair = |partner| ClusterPair { own: a, partner };
             let law = &self.law;
-            law.add_clusters::<false>(a, Partner::Fluid(a), &i, &itself, &s, &mut own, &mut none);
+            law.add::<false>(
+                pair(Partner::Fluid(a)),
+                &i,
+                &itself,
+                &s,
+                &mut own,
+                &mut none,
+            );
             for &b in fluid_partners {
                 let b = b as usize;
                 let j = LaneFields::partners(&self.fluid[b]);
                 let s = self.separations(&i, &j, anchor - self.clusters.fluid.anchor[b]);
                 let mut theirs = [[0.0_f32; LANES]; N];
-                law.add_clusters::<true>(a, Partner::Fluid(b), &i, &j, &s, &mut own, &mut theirs);
+                law.add::<true>(pair(Partner::Fluid(b)), &i, &j, &s, &mut own, &mut theirs);
                 // SAFETY: b is in this task's group or the next (see `PairLanes::sum`), and
                 // no other reference to its entry is alive.
                 let entry = unsafe { sums.get(b) };
@@ -628,7 +630,7 @@ impl<L> Pass<'_, L> {
                 let b = b as usize;
                 let j = LaneFields::partners(&self.ghosts[b]);
                 let s = self.separations(&i, &j, anchor - self.clusters.ghosts.anchor[b]);
-                law.add_clusters::<false>(a, Partner::Ghost(b), &i, &j, &s, &mut own, &mut none);
+                law.add::<false>(pair(Partner::Ghost(b)), &i, &j, &s, &mut own, &mut none);
             }
             // SAFETY: a is in this task's group.
             let cluster = unsafe { sums.get(a) };

@@ -79,8 +79,7 @@ pub const WALK_CHUNK: usize = 64;
 /// cluster pairs instead of the neighbour lists' pairs ([`NeighbourGrid::for_each_pair`],
 /// [`NeighbourGrid::for_each_listed_pair`]). The grid then keeps no lists (86 bytes per
 /// particle), unless a plugin whose systems walk them inserts [`KeepNeighbourLists`] (the
-/// Riemann solver's, the laminar term's and the density diffusion's do: their pair loops
-/// have no lanes), and [`NeighbourGrid::for_each_neighbour`] and
+/// laminar term's and the density diffusion's do: their pair loops have no lanes), and [`NeighbourGrid::for_each_neighbour`] and
 /// [`NeighbourGrid::for_each_ghost_neighbour`] walk the cells around the particle instead:
 /// the same neighbours in the same order, the same bits.
 #[derive(Resource, Debug)]

@@ -3,17 +3,17 @@
 //! form (`systems/riemann_solver.rs`), the same terms as the reference loop's
 //! [`super::PairTerm::of`], each pair once for both particles.
 
-use super::super::riemann_solver::{RiemannContinuity, RiemannSolver, SurfacePairs};
 use super::Viscosity;
 use crate::fluid::Fluid;
 use crate::neighbours::ClusterPairs;
 use crate::neighbours::clusters::{CLUSTER, ClusterSet, NO_SLOT};
 use crate::neighbours::lanes::{
-    LANES, LaneFields, LaneKernel, LaneSums, PairLaw, Partner, Separations, spread_members,
-    spread_partners,
+    ClusterPair, LANES, LaneFields, LaneKernel, LaneSums, PairLaw, Partner, Separations,
+    spread_members, spread_partners,
 };
 use crate::particles::{FieldView, GhostParticles, Phase};
 use crate::prelude::*;
+use crate::systems::riemann_solver::{RiemannContinuity, RiemannSolver, SurfacePairs};
 use crate::tank::BodyForceField;
 use rayon::prelude::*;
 
@@ -43,6 +43,30 @@ impl LanePi {
     }
 }
 
+/// Adds lane `l`'s pair force `force` (the momentum factor times rᵢⱼ, before the masses)
+/// and continuity factors to the sums: −mⱼ `force` and (mⱼ/ρⱼ) `continuity_i` to i's, and,
+/// when `MUTUAL`, +mᵢ `force` and (mᵢ/ρᵢ) `continuity_j` to j's.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn add_rates<const MUTUAL: bool>(
+    l: usize,
+    i: &LaneFields,
+    j: &LaneFields,
+    (fx, fz): (f32, f32),
+    (continuity_i, continuity_j): (f32, f32),
+    own: &mut LaneSums<3>,
+    theirs: &mut LaneSums<3>,
+) {
+    own[0][l] -= fx * j.mass[l];
+    own[1][l] -= fz * j.mass[l];
+    own[2][l] += j.volume[l] * continuity_i;
+    if MUTUAL {
+        theirs[0][l] += fx * i.mass[l];
+        theirs[1][l] += fz * i.mass[l];
+        theirs[2][l] += i.volume[l] * continuity_j;
+    }
+}
+
 /// The paper's pair term of [`super::PairTerm::of`] (without the Riemann solver).
 #[derive(Clone, Copy)]
 pub(super) struct RatesLaw {
@@ -65,6 +89,7 @@ impl PairLaw<3> for RatesLaw {
     #[inline(always)]
     fn add<const MUTUAL: bool>(
         &self,
+        _: ClusterPair,
         i: &LaneFields,
         j: &LaneFields,
         s: &Separations,
@@ -84,14 +109,8 @@ impl PairLaw<3> for RatesLaw {
             let pi = self.pi.at(i, j, l, dot, r2);
             let momentum = gradient * (i.pressure_term[l] + j.pressure_term[l] + pi);
             let (fx, fz, continuity) = (dx * momentum, dz * momentum, gradient * dot);
-            own[0][l] -= fx * j.mass[l];
-            own[1][l] -= fz * j.mass[l];
-            own[2][l] += j.volume[l] * continuity;
-            if MUTUAL {
-                theirs[0][l] += fx * i.mass[l];
-                theirs[1][l] += fz * i.mass[l];
-                theirs[2][l] += i.volume[l] * continuity;
-            }
+            let continuity = (continuity, continuity);
+            add_rates::<MUTUAL>(l, i, j, (fx, fz), continuity, own, theirs);
         }
     }
 }
@@ -102,7 +121,8 @@ impl PairLaw<3> for RatesLaw {
 #[derive(Clone, Copy, Debug, Default, bytemuck::Zeroable, bytemuck::Pod)]
 #[repr(C)]
 pub(super) struct JumpSide {
-    /// The member's position less its reference's, x (zero but for a ghost) \[m\].
+    /// The member's position less its reference's, x (zero but for a ghost under
+    /// [`RiemannContinuity::Dynamic`]) \[m\].
     dx: [f32; CLUSTER],
     /// The same, z \[m\].
     dz: [f32; CLUSTER],
@@ -134,7 +154,7 @@ impl JumpSide {
             .with_min_len(64)
             .for_each(|(a, side)| {
                 *side = JumpSide::default();
-                for (m, &slot) in set.slots[a * CLUSTER..(a + 1) * CLUSTER].iter().enumerate() {
+                for (m, &slot) in set.members(a).iter().enumerate() {
                     if slot == NO_SLOT {
                         continue;
                     }
@@ -235,33 +255,21 @@ impl<'a> RiemannLaw<'a> {
 }
 
 impl PairLaw<3> for RiemannLaw<'_> {
-    fn add<const MUTUAL: bool>(
-        &self,
-        _: &LaneFields,
-        _: &LaneFields,
-        _: &Separations,
-        _: &mut LaneSums<3>,
-        _: &mut LaneSums<3>,
-    ) {
-        unreachable!("the Riemann solver's law reads its clusters' jumps: add_clusters")
-    }
-
     /// Duᵢ/Dt (x, z) and Σⱼ (mⱼ/ρⱼ) 2(U_L − U*) eᵢⱼ·∇ᵢWᵢⱼ per lane: −mⱼ (2P*/(ρᵢρⱼ) + Πᵢⱼ)
     /// ∇ᵢWᵢⱼ and (mⱼ/ρⱼ) (uᵢⱼ·∇ᵢWᵢⱼ − 2 U_jump eᵢⱼ·∇ᵢWᵢⱼ); for j the same with mᵢ, the
     /// momentum term reversed and the jump's sign (seen from j the jump is reversed).
     #[inline(always)]
-    fn add_clusters<const MUTUAL: bool>(
+    fn add<const MUTUAL: bool>(
         &self,
-        a: usize,
-        partner: Partner,
+        pair: ClusterPair,
         i: &LaneFields,
         j: &LaneFields,
         s: &Separations,
         own: &mut LaneSums<3>,
         theirs: &mut LaneSums<3>,
     ) {
-        let ji = &self.fluid[a];
-        let jj = match partner {
+        let ji = &self.fluid[pair.own];
+        let jj = match pair.partner {
             Partner::Fluid(b) => &self.fluid[b],
             Partner::Ghost(b) => &self.ghosts[b],
         };
@@ -303,7 +311,7 @@ impl PairLaw<3> for RiemannLaw<'_> {
             let momentum = gradient * (2.0 * p_star / (rho_i * rho_j) + pi);
             // The jump pᵢ − p_ref − ρ̄ ½(fᵢ + f_ref)·(rᵢ − r_ref), rᵢ − r_ref = rᵢⱼ plus the
             // partner's offset from its reference; 2 U_jump eᵢⱼ·∇ᵢWᵢⱼ = jump (−r ∇W/r)/(ρ̄c̄).
-            // A padding pair has c̄ = 0: the floor keeps its zero terms finite.
+            // A pair of two padding members has c̄ = 0: the floor keeps its zero terms finite.
             let (rx, rz) = (dx + ref_dx[l], dz + ref_dz[l]);
             let hydrostatic =
                 rho_bar * ((half_fx_i[l] + half_fx_j[l]) * rx + (half_fz_i[l] + half_fz_j[l]) * rz);
@@ -312,14 +320,8 @@ impl PairLaw<3> for RiemannLaw<'_> {
             let dissipation = self.jumps * jump * (-r * gradient) / impedance;
             let continuity = gradient * dot;
             let (fx, fz) = (dx * momentum, dz * momentum);
-            own[0][l] -= fx * j.mass[l];
-            own[1][l] -= fz * j.mass[l];
-            own[2][l] += j.volume[l] * (continuity - dissipation);
-            if MUTUAL {
-                theirs[0][l] += fx * i.mass[l];
-                theirs[1][l] += fz * i.mass[l];
-                theirs[2][l] += i.volume[l] * (continuity + dissipation);
-            }
+            let continuity = (continuity - dissipation, continuity + dissipation);
+            add_rates::<MUTUAL>(l, i, j, (fx, fz), continuity, own, theirs);
         }
     }
 }
