@@ -784,15 +784,10 @@ mod tests {
         }
     }
 
-    #[test]
-    fn the_riemann_rates_equal_zhang_et_al_summed_over_every_pair() {
-        let solver = |options: &str| format!("scheme.riemann_solver=Some((limiter: 3.0{options}))");
-        let (s, fluid, viscosity) = rates(true, &[]);
-        let gravity = Jump::Dynamic(Vec2::new(0.0, -fluid.gravity));
-        let surface = s.store.phase.iter().filter(|p| **p == Phase::FreeSurface);
-        assert!(surface.count() > 3);
-        let paper = brute_force(&s, &fluid, &viscosity);
-        for (options, jump, plain_at_surface) in [
+    /// Every continuity form and surface rule: the scene's options, the jump and whether
+    /// the surface pairs leave it out, with `gravity` the dynamic jump's body force.
+    fn riemann_forms(gravity: Jump) -> [(&'static str, Jump, bool); 4] {
+        [
             (
                 ", continuity: Interface, surface_pairs: Dissipate",
                 Jump::Full,
@@ -801,7 +796,18 @@ mod tests {
             ("", gravity, true),
             (", surface_pairs: Dissipate", gravity, false),
             (", continuity: Plain", Jump::None, false),
-        ] {
+        ]
+    }
+
+    #[test]
+    fn the_riemann_rates_equal_zhang_et_al_summed_over_every_pair() {
+        let solver = |options: &str| format!("scheme.riemann_solver=Some((limiter: 3.0{options}))");
+        let (s, fluid, viscosity) = rates(true, &[]);
+        let gravity = Jump::Dynamic(Vec2::new(0.0, -fluid.gravity));
+        let surface = s.store.phase.iter().filter(|p| **p == Phase::FreeSurface);
+        assert!(surface.count() > 3);
+        let paper = brute_force(&s, &fluid, &viscosity);
+        for (options, jump, plain_at_surface) in riemann_forms(gravity) {
             let (s, ..) = rates(true, &[&solver(options)]);
             let exact = brute_force_riemann(&s, &fluid, &viscosity, 3.0, jump, plain_at_surface);
             assert_rates_match(&s, &exact);
@@ -830,16 +836,7 @@ mod tests {
         let solver = |options: &str| format!("scheme.riemann_solver=Some((limiter: 3.0{options}))");
         let (_, fluid, viscosity) = rates(true, &[]);
         let gravity = Jump::Dynamic(Vec2::new(0.0, -fluid.gravity));
-        for (options, jump, plain_at_surface) in [
-            (
-                ", continuity: Interface, surface_pairs: Dissipate",
-                Jump::Full,
-                false,
-            ),
-            ("", gravity, true),
-            (", surface_pairs: Dissipate", gravity, false),
-            (", continuity: Plain", Jump::None, false),
-        ] {
+        for (options, jump, plain_at_surface) in riemann_forms(gravity) {
             let (s, ..) = rates(true, &[&solver(options), "scheme.pair_kernels=Lanes"]);
             assert!(!s.ghosts.pos.is_empty());
             let exact = brute_force_riemann(&s, &fluid, &viscosity, 3.0, jump, plain_at_surface);

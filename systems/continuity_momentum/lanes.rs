@@ -67,6 +67,25 @@ fn add_rates<const MUTUAL: bool>(
     }
 }
 
+/// Lane `l`'s W′(r)/r (∇ᵢWᵢⱼ = rᵢⱼ W′(r)/r; zero outside the support) and uᵢⱼ·rᵢⱼ, what
+/// both rates' laws start from.
+#[inline(always)]
+fn gradient_and_dot(
+    kernel: &LaneKernel,
+    i: &LaneFields,
+    j: &LaneFields,
+    s: &Separations,
+    l: usize,
+) -> (f32, f32) {
+    let gradient = if s.inside[l] {
+        kernel.derivative(s.r[l]) / s.r[l]
+    } else {
+        0.0
+    };
+    let (du, dw) = (i.u[l] - j.u[l], i.w[l] - j.w[l]);
+    (gradient, du * s.dx[l] + dw * s.dz[l])
+}
+
 /// The paper's pair term of [`super::PairTerm::of`] (without the Riemann solver).
 #[derive(Clone, Copy)]
 pub(super) struct RatesLaw {
@@ -97,15 +116,8 @@ impl PairLaw<3> for RatesLaw {
         theirs: &mut LaneSums<3>,
     ) {
         for l in 0..LANES {
-            let (dx, dz, r2, r, inside) = (s.dx[l], s.dz[l], s.r2[l], s.r[l], s.inside[l]);
-            // ∇ᵢWᵢⱼ = rᵢⱼ W′(r)/r.
-            let gradient = if inside {
-                self.kernel.derivative(r) / r
-            } else {
-                0.0
-            };
-            let (du, dw) = (i.u[l] - j.u[l], i.w[l] - j.w[l]);
-            let dot = du * dx + dw * dz;
+            let (dx, dz, r2) = (s.dx[l], s.dz[l], s.r2[l]);
+            let (gradient, dot) = gradient_and_dot(&self.kernel, i, j, s, l);
             let pi = self.pi.at(i, j, l, dot, r2);
             let momentum = gradient * (i.pressure_term[l] + j.pressure_term[l] + pi);
             let (fx, fz, continuity) = (dx * momentum, dz * momentum, gradient * dot);
@@ -288,15 +300,8 @@ impl PairLaw<3> for RiemannLaw<'_> {
             spread_partners(&jj.weight),
         );
         for l in 0..LANES {
-            let (dx, dz, r2, r, inside) = (s.dx[l], s.dz[l], s.r2[l], s.r[l], s.inside[l]);
-            // ∇ᵢWᵢⱼ = rᵢⱼ W′(r)/r.
-            let gradient = if inside {
-                self.kernel.derivative(r) / r
-            } else {
-                0.0
-            };
-            let (du, dw) = (i.u[l] - j.u[l], i.w[l] - j.w[l]);
-            let dot = du * dx + dw * dz;
+            let (dx, dz, r2, r) = (s.dx[l], s.dz[l], s.r2[l], s.r[l]);
+            let (gradient, dot) = gradient_and_dot(&self.kernel, i, j, s, l);
             let (rho_i, rho_j) = (i.rho[l], j.rho[l]);
             let (rho_bar, c_bar) = (0.5 * (rho_i + rho_j), 0.5 * (i.c[l] + j.c[l]));
             // Along eᵢⱼ = −rᵢⱼ/r: U_L − U_R = −uᵢⱼ·rᵢⱼ/r and eᵢⱼ·∇ᵢWᵢⱼ = −r W′(r)/r.
